@@ -1,0 +1,30 @@
+# Burrowing-DEM study: a razor-clam-inspired penetrator in DEM sand.
+# Thin on purpose: load and validate the configuration, then one rule file per stage.
+import sys
+
+from burrow import config as burrow_config
+
+
+configfile: "config/config.yaml"
+
+
+try:
+    CFG = burrow_config.resolve(config)
+except burrow_config.ConfigError as err:
+    sys.exit(f"Configuration error (nothing was run):\n{err}")
+
+SCALE = CFG["scale"]
+
+
+include: "rules/common.smk"
+include: "rules/engine.smk"
+include: "rules/meshes.smk"
+include: "rules/sample.smk"
+include: "rules/penetration.smk"
+include: "rules/opening.smk"
+include: "rules/postprocess.smk"
+include: "rules/figures.smk"
+include: "rules/report.smk"
+include: "rules/calibrate.smk"
+include: "rules/discrepancy.smk"
+include: "rules/bench.smk"

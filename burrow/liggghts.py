@@ -1,0 +1,150 @@
+"""Run LIGGGHTS decks: ``-var`` overrides, MPI ranks, logs, loud failures.
+
+A deck template is a plain LIGGGHTS input with its parameters as ``index``
+variables on top; :func:`run` copies the deck into the run folder (so the
+folder keeps the exact deck that ran), starts the engine there, streams the
+screen output to a log (LIGGGHTS thermo is the progress display), and raises
+:class:`LiggghtsError` with LIGGGHTS' own message when the run fails: a non-zero
+exit, an ``ERROR`` line, lost atoms, or a NaN in the thermo output.
+"""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+from typing import Mapping
+
+from . import REPO
+
+ENGINE = REPO / "results" / "engine" / "liggghts"
+STOCK_ENGINE = Path("/usr/bin/liggghts")
+
+
+class LiggghtsError(RuntimeError):
+    """A LIGGGHTS run failed; the message carries LIGGGHTS' own error lines."""
+
+
+_ERROR_RE = re.compile(r"^(ERROR.*|.*Lost atoms.*|.*Out of range atoms.*)$", re.MULTILINE)
+_NAN_RE = re.compile(r"^\s*\d+(\s+\S+)*\s+(-?nan|-?inf)(\s|$)", re.IGNORECASE | re.MULTILINE)
+
+
+def engine_path(binary: str | os.PathLike | None = None) -> Path:
+    p = Path(binary) if binary else Path(os.environ.get("BURROW_LIGGGHTS", ENGINE))
+    if not p.is_absolute():
+        p = (REPO / p).resolve()
+    if not (p.exists() and os.access(p, os.X_OK)):
+        raise LiggghtsError(
+            f"LIGGGHTS engine not found at {p}: build it first with 'snakemake --cores 2 engine'"
+        )
+    return p
+
+
+def _fmt(v) -> str:
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+def command(deck: str, variables: Mapping[str, object], binary: Path, ranks: int = 1,
+            log: str = "log.liggghts") -> list[str]:
+    cmd: list[str] = []
+    if ranks > 1:
+        cmd = ["mpirun", "--oversubscribe", "-np", str(ranks)]
+        if os.geteuid() == 0:
+            cmd.insert(1, "--allow-run-as-root")
+    cmd += [str(binary), "-in", deck, "-log", log]
+    for k, v in variables.items():
+        cmd += ["-var", k, _fmt(v)]
+    return cmd
+
+
+def check_log(text: str, where: str = "") -> None:
+    """Raise LiggghtsError if a LIGGGHTS screen/log text shows a failure."""
+    errs = _ERROR_RE.findall(text)
+    if errs:
+        lines = [e if isinstance(e, str) else e[0] for e in errs]
+        raise LiggghtsError(f"LIGGGHTS failed{where}:\n" + "\n".join(dict.fromkeys(lines)))
+    m = _NAN_RE.search(text)
+    if m:
+        raise LiggghtsError(f"LIGGGHTS thermo output went NaN/inf{where} (exploding energy?):\n{m.group(0)}")
+
+
+def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[str, object] | None = None,
+        *, binary: str | os.PathLike | None = None, ranks: int = 1, screen_log: str | os.PathLike | None = None,
+        echo: bool = True, extra_files: Mapping[str, str | os.PathLike] | None = None,
+        timeout: float | None = None) -> Path:
+    """Run ``deck`` inside ``rundir``; return the path of the LIGGGHTS log.
+
+    ``extra_files`` maps names inside ``rundir`` to files that the deck reads
+    (meshes, restarts); they are linked or copied there so the deck uses
+    relative paths only.
+    """
+    rundir = Path(rundir)
+    rundir.mkdir(parents=True, exist_ok=True)
+    deck = Path(deck)
+    local_deck = rundir / deck.name
+    if deck.resolve() != local_deck.resolve():
+        shutil.copyfile(deck, local_deck)
+    for name, src in (extra_files or {}).items():
+        dst = rundir / name
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        if dst.exists() or dst.is_symlink():
+            dst.unlink()
+        os.symlink(Path(src).resolve(), dst)
+    exe = engine_path(binary)
+    cmd = command(local_deck.name, variables or {}, exe, ranks=ranks)
+    screen_path = Path(screen_log) if screen_log else rundir / "screen.log"
+    screen_path.parent.mkdir(parents=True, exist_ok=True)
+    with open(screen_path, "w") as screen:
+        screen.write("# " + " ".join(cmd) + "\n")
+        screen.flush()
+        proc = subprocess.Popen(cmd, cwd=rundir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                text=True, bufsize=1)
+        assert proc.stdout is not None
+        chunks = []
+        for line in proc.stdout:
+            screen.write(line)
+            chunks.append(line)
+            if echo:
+                sys.stderr.write(line)
+        rc = proc.wait(timeout=timeout)
+    text = "".join(chunks)
+    where = f" in {rundir} ({local_deck.name})"
+    check_log(text, where)
+    if rc != 0:
+        tail = "\n".join(text.strip().splitlines()[-15:])
+        raise LiggghtsError(f"LIGGGHTS exited with code {rc}{where}:\n{tail}")
+    return rundir / "log.liggghts"
+
+
+def read_thermo(log: str | os.PathLike) -> list[dict]:
+    """Parse every thermo block of a LIGGGHTS log into a list of row dicts."""
+    rows: list[dict] = []
+    header: list[str] | None = None
+    for line in Path(log).read_text().splitlines():
+        toks = line.split()
+        if toks and toks[0] == "Step":
+            header = toks
+            continue
+        if header:
+            if len(toks) == len(header):
+                try:
+                    rows.append(dict(zip(header, map(float, toks))))
+                    continue
+                except ValueError:
+                    pass
+            header = None
+    return rows
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write a file so that a crash never leaves a partial one under its name."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(text)
+    os.replace(tmp, path)

@@ -1,0 +1,98 @@
+# Core settings: scale, engine, contact law. One top-level key per property;
+# each stage has its own schema file beside this one.
+properties:
+  scale:
+    type: string
+    enum: [quick, medium, paper]
+    default: quick
+    description: >-
+      Named preset of the whole study. quick = a few thousand particles, for CI
+      (minutes); medium = tens of thousands; paper = the paper's 343,125 particles.
+      The preset's values come from `scales.<scale>` and override the base values.
+  scales:
+    type: object
+    description: Per-scale overrides, deep-merged over the base configuration.
+    additionalProperties: {type: object}
+    required: [quick, medium, paper]
+  engine:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      binary:
+        type: string
+        default: results/engine/liggghts
+        description: The LIGGGHTS binary built by the `engine` target (relative to the repository).
+      mpi_ranks:
+        type: integer
+        minimum: 1
+        maximum: 4096
+        default: 1
+        description: MPI ranks per simulation job (mpirun -np); also the rule's thread count.
+  contact:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: PFC linear contact law with rolling resistance (model pfc/linear + rolling_friction epsd2).
+    properties:
+      effective_modulus_Pa:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e+12
+        default: 2.0e+8
+        description: "E* of the deformability method: kn = pi rbar^2 E* / L (paper Table 1: 2e8 Pa)."
+      stiffness_ratio:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 100
+        default: 0.2
+        description: "Stiffness ratio as the paper writes it (0.2); its reading is `stiffness_ratio_reading`."
+      stiffness_ratio_reading:
+        type: string
+        enum: [ks_over_kn, kn_over_ks]
+        default: ks_over_kn
+        description: >-
+          How to read `stiffness_ratio`: ks_over_kn (default; 0.2 gives PFC kratio = kn/ks = 5, a
+          physically admissible Poisson-like ratio) or kn_over_ks (PFC's own kratio; 0.2 would make ks = 5 kn).
+      friction_deg:
+        type: number
+        minimum: 0
+        maximum: 89
+        default: 27
+        description: Interparticle friction angle (deg); mu = tan(angle). Paper 27 deg.
+      wall_friction_deg:
+        type: number
+        minimum: 0
+        maximum: 89
+        default: 27
+        description: Particle-penetrator (and chamber wall) friction angle (deg); the paper does not give one, so it defaults to the interparticle value.
+      rolling_friction:
+        type: number
+        minimum: 0
+        maximum: 10
+        default: 0.7
+        description: Rolling resistance coefficient mu_r (moment cap mu_r Rbar |Fn|); paper 0.7.
+      normal_damping_ratio:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.0
+        description: Normal critical-damping ratio beta_n (0 = off, as in PFC).
+      shear_damping_ratio:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.0
+        description: Shear critical-damping ratio beta_s (0 = off, as in PFC).
+      density_kg_m3:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e+6
+        default: 2650
+        description: Particle density (Gs 2.65 for Ottawa sand), before any density scaling.
+      timestep_fraction:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.5
+        default: 0.2
+        description: Timestep as a fraction of the critical step sqrt(m_min / kn_max) of the smallest particle.

@@ -1,0 +1,1 @@
+# Stage: bench (rules to come)

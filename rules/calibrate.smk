@@ -1,0 +1,1 @@
+# Stage: calibrate (rules to come)

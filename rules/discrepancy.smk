@@ -1,0 +1,1 @@
+# Stage: discrepancy (rules to come)

@@ -1,0 +1,1 @@
+# Stage: figures (rules to come)

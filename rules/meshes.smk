@@ -1,0 +1,1 @@
+# Stage: meshes (rules to come)

@@ -1,0 +1,1 @@
+# Stage: opening (rules to come)

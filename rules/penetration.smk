@@ -1,0 +1,1 @@
+# Stage: penetration (rules to come)

@@ -1,0 +1,1 @@
+# Stage: postprocess (rules to come)
