@@ -17,6 +17,7 @@ SCALE = CFG["scale"]
 
 
 include: "rules/common.smk"
+include: "rules/targets.smk"
 include: "rules/engine.smk"
 include: "rules/meshes.smk"
 include: "rules/sample.smk"

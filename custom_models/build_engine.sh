@@ -23,7 +23,7 @@ bin="$cache/$key/liggghts"
 
 log() { echo "[engine] $*"; }
 
-if [ -x "$bin" ] && "$bin" -h >/dev/null 2>&1; then
+if [ -x "$bin" ] && grep -q "pfc/linear" <<<"$("$bin" -h 2>/dev/null || true)"; then
     log "cached engine $key found"
 else
     mkdir -p "$cache/src"
@@ -83,7 +83,10 @@ PY
         || { cat "$work/build/cmake.log"; exit 1; }
     make -C "$work/build" -j"$jobs" liggghts_bin 2>&1 | grep -E "error|Error|\[ *[0-9]+0%\]" || true
     [ -x "$work/build/liggghts" ] || { echo "ERROR: the LIGGGHTS build failed" >&2; make -C "$work/build" liggghts_bin 2>&1 | tail -40; exit 1; }
-    "$work/build/liggghts" -h | grep -q "pfc/linear" || { echo "ERROR: pfc/linear missing from the built engine" >&2; exit 1; }
+    styles="$("$work/build/liggghts" -h || true)"
+    for style in pfc/linear damping/local; do
+        grep -q "$style" <<<"$styles" || { echo "ERROR: $style missing from the built engine" >&2; exit 1; }
+    done
     mkdir -p "$cache/$key"
     cp "$work/build/liggghts" "$bin.tmp" && mv "$bin.tmp" "$bin"
     log "engine $key built"
