@@ -6,3 +6,7 @@ ConfigError naming the setting and the allowed range.
 from __future__ import annotations
 
 from .config import ConfigError, register_check  # noqa: F401
+from meshes import checks as _mesh_checks  # noqa: E402,F401
+from discrepancy import checks as _discrepancy_checks  # noqa: E402,F401
+from sample_prep import checks as _sample_checks  # noqa: E402,F401
+from study_runs import checks as _study_checks  # noqa: E402,F401

@@ -104,7 +104,7 @@ def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[s
         screen.write("# " + " ".join(cmd) + "\n")
         screen.flush()
         proc = subprocess.Popen(cmd, cwd=rundir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                text=True, bufsize=1)
+                                text=True, errors="replace", bufsize=1)
         assert proc.stdout is not None
         chunks = []
         for line in proc.stdout:

@@ -19,8 +19,152 @@ contact:
   density_kg_m3: 2650
   timestep_fraction: 0.2
 
+# The penetrators (paper Table 2, Fig. 3c), lengths in mm; one entry per case
+# (config/schema/meshes.yaml). A shell-shape study = more entries, e.g.
+#   case3: {shape: profile, lc_mm: 21.65, profile_mm: [[0, 25], [75, 31], [150, 25]]}
+cases:
+  case1:
+    shape: cylinder
+    label: "Case 1 (cylinder)"
+    w1_mm: 25
+    w2_mm: 25
+    w3_mm: 25
+    ls_mm: 150
+    lc_mm: 21.65
+  case2:
+    shape: spheroid
+    label: "Case 2 (fusiform)"
+    w1_mm: 25
+    w2_mm: 29
+    w3_mm: 25
+    ls_mm: 150
+    lc_mm: 21.65
+
+# Penetrator STL meshes, shared by every scale (results/meshes/)
+meshes:
+  smallest_particle_radius_mm: 1.25   # assumed paper-scale fines cut: 0.1 mm x 25 / 2
+  max_deviation_fraction: 0.02        # mesh within 2 % of that radius of the exact surface
+  max_element_size_mm: 2.5
+  min_element_size_mm: 0.05
+  tip_z_m: 0.0
+
+# Post-processing: Figures 4-7, summary.csv, VTK (config/schema/postprocess.yaml)
+postprocess:
+  slice_thickness_m: null        # null = one mean particle diameter
+  poly_order: 2
+  dpi: 150
+  expansion_marks_pct: [12]
+  stage_window_fraction: 0.02
+  stable_window_fraction: 0.25
+  force_chain_sigma: 5
+  force_chain_statistics: all
+  force_chain_max_width_pt: 2.5
+  vtk_contacts: true
+  # the paper's values (SPEC.md section 7), compared in summary.csv, never used as results
+  paper_values:
+    case1: {foot_force_before_opening: 36, foot_force_after_opening: 0.6, qc_fit_r2: 0.95}
+    case2: {foot_force_before_opening: 37, foot_force_after_opening: 0.2, qc_fit_r2: 0.95}
+
+# Sample preparation: the bed every study run starts from (config/schema/sample.yaml)
+sample:
+  particles: 343125              # the paper's count (scales.quick/medium override)
+  porosity: 0.412
+  psd_scale_factor: 25           # Ottawa F65 sizes x 25 (D50 about 5.6 mm after truncation)
+  truncate_below_mm: 0.15        # fines truncation, UNSCALED size (removes the finest 12 % by mass)
+  chamber_diameter_m: null       # null = derived from particles, porosity, PSD, bed_height_to_diameter
+  chamber_height_m: null         # null = max(generation height, 1.15 x bed height + headroom)
+  bed_height_to_diameter: 1.0
+  density_scaling: 1             # paper: none
+  seed: 20261214
+  deposition_friction_deg: null  # null = tuned to the target porosity (bisection + secant)
+  deposition_friction_first_deg: 7   # first trial: the quick bed's tuned value (2 trials from 13.5 deg)
+  damping_alpha: 0.7
+
+# Calibration: drained triaxial tests of the UNSCALED sand fitted to LEAP-2015 Ottawa F65
+# (config/schema/calibration.yaml); `snakemake --cores 2 calibrate` runs `preset`.
+calibration:
+  preset: quick                  # quick (CI, minutes) | paper (8,498 particles, hours)
+  max_inertial_number: 1.0e-2    # faster = dynamic: refused
+  void_ratio: 0.70               # the bed's porosity 0.412
+  measured: {e0: 0.724, sigma3_kPa: [100, 200, 300]}   # "loose" group, closest to e = 0.70
+  weights: {deviator: 1.0, volumetric: 1.0}
+  kratio_readings: [ks_over_kn, kn_over_ks]
+  presets:
+    quick:
+      particles: 400
+      inertial_number: 5.0e-3
+      optimiser_evaluations: 6   # Table 1 + 3 Latin-hypercube points, then one round of 2
+      optimiser_batch: 2
+    paper:
+      particles: 8498            # paper: 8,498 particles, 6 x 3 x 3 mm
+      inertial_number: 1.0e-3
+      optimiser_evaluations: 30
+      optimiser_batch: 2
+
+# Missing-effect workflow (config/schema/discrepancy.yaml):
+#   snakemake --cores 2 discrepancy --config measured=PATH   (tidy CSV; leap = LEAP-2015 TC tests)
+measured: leap
+discrepancy:
+  preset: quick                  # triaxial model preset of every DEM run (calibration.presets)
+  cache_root: results/discrepancy/cache
+  seed: 1
+  noise_seeds: [2, 3]            # the DEM's own spread: baseline at these extra packings
+  baseline:                      # spheres with friction only; E* is refitted, the rest held
+    effective_modulus_Pa: 2.0e+8
+    kratio: 5.0
+    friction_deg: 27
+    void_ratio: 0.70
+  free_levels: [0.5, 1.0, 2.0]   # design of E* (x baseline)
+  candidates: [rolling_resistance, cohesion, friction, stiffness, damping]
+  effects:
+    rolling_resistance: {levels: [0.2, 0.7]}   # mu_r
+    cohesion: {levels: [0.05, 0.15]}           # k / E*
+    friction: {levels: [-20, 12]}              # deg, added to baseline.friction_deg
+    stiffness: {levels: [0.5, 2.0]}            # x baseline.kratio
+    damping: {levels: [0.3, 0.7]}              # contact critical-damping ratio
+  none_factor: 1.5               # none if the baseline's gap < 1.5 x the noise floor
+  leap: {e0: 0.724, sigma3_kPa: [100, 200, 300]}
+
+# Study runs (SPEC §5-§7, config/schema/study.yaml): Set 1 direct penetration;
+# Set 2 burial (placement), shell opening, shell uplift. Results in
+# results/{scale}/{case}/{penetration,burial,opening,uplift}/forces.csv
+study:
+  mass_scaling: 1                # extra density scaling of the study runs (1 = none, paper)
+penetration:
+  speed_m_s: 0.1                 # v_p, down (paper 10 cm/s)
+  duration_s: 1.5                # t_p (paper 1.5 s = 15 cm)
+  start_height_m: 0.0            # tip at the sample surface
+burial:
+  method: push                   # push = from Set 1's end state | remove = wished in place
+  tip_depth_m: null              # null = where Set 1 ends (v_p t_p)
+  clearance_m: 0.0
+  settle_s: 0.15                 # with local damping, penetrator fixed
+  relax_s: 0.05                  # undamped
+  damping_alpha: 0.7
+opening:
+  rate_m_s: 0.01                 # radius growth of every cross-section (paper 1 cm/s)
+  duration_s: 0.25               # 2.5 mm: diameter increment 20 %
+uplift:
+  speed_m_s: 0.01                # shell only, opened (paper 1 cm/s)
+  duration_s: 0.2
+output:
+  force_interval_s: 0.005        # forces.csv rows (and F_exp contact dumps)
+  restart_interval_s: 0.05       # resume points
+  frames: 4                      # intermediate particle frames per stage
+  thermo_interval_s: 0.025
+
 # Per-scale overrides, deep-merged over everything above.
 scales:
-  quick: {}
-  medium: {}
+  quick:
+    penetration: {duration_s: 0.8}   # 8 cm (the quick bed is 0.2 m deep, CI is short)
+    study: {mass_scaling: 100}       # timestep x 10 (rho s v_p^2 = 2.7 kPa at 10 cm/s)
+    sample:                          # CI bed: 2,000 coarse particles, narrow chamber (warns), ~2-3 min
+      particles: 2000
+      psd_scale_factor: 50           # D50 11 mm (twice the paper's size)
+      bed_height_to_diameter: 1.5    # D 0.12 m, bed about 0.18 m
+      tuning_trials: 3
+      deposition_time_s: 0.3
+  medium:
+    sample:                          # 40,000 particles at the paper's PSD: D 0.19 m, bed 0.19 m
+      particles: 40000
   paper: {}

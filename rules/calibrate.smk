@@ -1,1 +1,75 @@
-# Stage: calibrate (rules to come)
+# Stage: calibrate. Drained triaxial tests of the unscaled Ottawa F65 sand fitted to the
+# LEAP-2015 measured curves (calibration/ package, liggghts_inputs/in.triaxial.liggghts).
+#
+#   snakemake --cores 2 calibrate              # calibration.preset (quick by default)
+#   snakemake --cores 2 calibrate --config calibration='{preset: paper}'
+#
+# One fit per reading of the paper's stiffness ratio is its own job; inside it, the runs
+# of each optimiser round go in parallel (threads = cores); every triaxial run is cached by its parameters in
+# results/calibration/cache/ (shared by the fits, the report and the discrepancy stage).
+# `triaxial_run` runs one test from a params.json, for workflows that want Snakemake to
+# schedule single runs: results/calibration/runs/{key}/params.json ->
+# {"params": {...}, "sigma3_kPa": 100, "preset": "quick", "seed": 1}.
+
+CAL_PRESET = CFG["calibration"]["preset"]
+CAL_READINGS = CFG["calibration"]["kratio_readings"]
+CAL_DIR = "results/calibration"
+
+
+wildcard_constraints:
+    cal_preset="quick|paper",
+    reading="ks_over_kn|kn_over_ks",
+
+
+rule calibrate:
+    input:
+        f"{CAL_DIR}/{CAL_PRESET}/calibration.json",
+        f"{CAL_DIR}/{CAL_PRESET}/calibration.png",
+
+
+rule calibration_fit:
+    input:
+        deck="liggghts_inputs/in.triaxial.liggghts",
+        engine=ENGINE,
+    output:
+        f"{CAL_DIR}/{{cal_preset}}/fit_{{reading}}.json",
+    params:
+        cfg=CFG,
+    log:
+        f"{CAL_DIR}/{{cal_preset}}/logs/fit_{{reading}}.log",
+    # the triaxial runs of one optimiser round go in parallel inside the job (a process
+    # pool of `threads` workers); with few cores the readings then run one after the other
+    threads: workflow.cores
+    script:
+        "../calibration/smk.py"
+
+
+rule calibration_report:
+    input:
+        fits=expand(f"{CAL_DIR}/{{{{cal_preset}}}}/fit_{{reading}}.json", reading=CAL_READINGS),
+    output:
+        json=f"{CAL_DIR}/{{cal_preset}}/calibration.json",
+        png=f"{CAL_DIR}/{{cal_preset}}/calibration.png",
+    params:
+        cfg=CFG,
+    log:
+        f"{CAL_DIR}/{{cal_preset}}/logs/report.log",
+    script:
+        "../calibration/smk.py"
+
+
+rule triaxial_run:
+    input:
+        params=f"{CAL_DIR}/runs/{{key}}/params.json",
+        deck="liggghts_inputs/in.triaxial.liggghts",
+        engine=ENGINE,
+    output:
+        curve=f"{CAL_DIR}/runs/{{key}}/curve.csv",
+        meta=f"{CAL_DIR}/runs/{{key}}/meta.json",
+    params:
+        cfg=CFG,
+    log:
+        f"{CAL_DIR}/runs/{{key}}/run.log",
+    threads: 1
+    script:
+        "../calibration/smk.py"

@@ -1,1 +1,82 @@
-# Stage: figures (rules to come)
+# Stage: Figures 4-7 of the paper from the study stages' outputs (postprocess/figures.py).
+# Included after postprocess.smk, whose PP, PP_CASES, PP_LABELS and pp_layout it uses.
+
+FIG_DIR = f"{RESULTS}/figures"
+# the placed penetrator meshes, outlined in Figures 6 and 7 (case-major, then stage, then mesh)
+FIG_MESHES = [str(m) for c in PP_CASES for s in pp_layout.FIELD_STAGES for m in pp_layout.meshes(RESULTS, c, s)]
+
+
+def _fig_params(figure):
+    return dict(figure=figure, cases=PP_CASES, labels=PP_LABELS, settings=PP)
+
+
+rule fig4:
+    input:
+        forces=[str(pp_layout.forces(RESULTS, c, "penetration")) for c in PP_CASES],
+    output:
+        f"{FIG_DIR}/{pp_layout.FIGURES['fig4']}",
+    log:
+        f"{RESULTS}/logs/fig4.log",
+    params:
+        **_fig_params("fig4"),
+    script:
+        "../postprocess/scripts/figures.py"
+
+
+rule fig5:
+    input:
+        opening=[str(pp_layout.forces(RESULTS, c, "opening")) for c in PP_CASES],
+        uplift=[str(pp_layout.forces(RESULTS, c, "uplift")) for c in PP_CASES],
+    output:
+        f"{FIG_DIR}/{pp_layout.FIGURES['fig5']}",
+    log:
+        f"{RESULTS}/logs/fig5.log",
+    params:
+        **_fig_params("fig5"),
+    script:
+        "../postprocess/scripts/figures.py"
+
+
+rule fig6:
+    input:
+        particles=[str(pp_layout.particles(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.FIELD_STAGES],
+        meshes=FIG_MESHES,
+    output:
+        f"{FIG_DIR}/{pp_layout.FIGURES['fig6']}",
+    log:
+        f"{RESULTS}/logs/fig6.log",
+    params:
+        **_fig_params("fig6"),
+    script:
+        "../postprocess/scripts/figures.py"
+
+
+rule fig7:
+    input:
+        particles=[str(pp_layout.particles(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.FIELD_STAGES],
+        contacts=[str(pp_layout.contacts(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.FIELD_STAGES],
+        meshes=FIG_MESHES,
+    output:
+        f"{FIG_DIR}/{pp_layout.FIGURES['fig7']}",
+    log:
+        f"{RESULTS}/logs/fig7.log",
+    params:
+        **_fig_params("fig7"),
+    script:
+        "../postprocess/scripts/figures.py"
+
+
+rule figures:
+    input:
+        rules.fig4.output,
+        rules.fig5.output,
+        rules.fig6.output,
+        rules.fig7.output,
+
+
+# Everything of the post-processing stage: summary.csv, Figures 4-7, VTK.
+rule postprocess:
+    input:
+        rules.summary.output,
+        rules.vtk.input,
+        rules.figures.input,

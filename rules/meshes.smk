@@ -1,1 +1,30 @@
-# Stage: meshes (rules to come)
+# Stage: meshes. The penetrator of every case (config `cases:`) as closed STL
+# surfaces, shell and foot apart, made with gmsh; a report and a profile figure.
+# Shared by every scale, so the files live in results/meshes/, not results/{scale}/.
+
+MESH_DIR = "results/meshes"
+MESH_CASES = sorted(CFG["cases"])
+
+
+rule mesh_penetrators:
+    input:
+        # the generator's code: a change remakes the meshes
+        code=["meshes/profile.py", "meshes/generate.py"],
+    output:
+        shells=expand(f"{MESH_DIR}/{{case}}_shell.stl", case=MESH_CASES),
+        feet=expand(f"{MESH_DIR}/{{case}}_foot.stl", case=MESH_CASES),
+        profiles=expand(f"{MESH_DIR}/{{case}}_profile.csv", case=MESH_CASES),
+        report=f"{MESH_DIR}/mesh_report.csv",
+        figure=f"{MESH_DIR}/profiles.png",
+    params:
+        cases=CFG["cases"],
+        meshes=CFG["meshes"],
+    log:
+        f"{MESH_DIR}/mesh_penetrators.log",
+    script:
+        "../meshes/build.py"
+
+
+rule meshes:
+    input:
+        rules.mesh_penetrators.output,

@@ -1,1 +1,27 @@
-# Stage: penetration (rules to come)
+# Stage: study runs, Set 1 (SPEC §5): direct penetration of each case from the
+# prepared bed. Deck liggghts_inputs/in.penetration.liggghts, driver study_runs
+# (derives the -var values, resumes from restart/ after an interruption, writes
+# forces.csv last). Outputs in results/{scale}/{case}/penetration/.
+from study_runs import smk as study_smk
+
+STUDY_CASES = sorted(CFG["cases"])
+STUDY_CFG = study_smk.settings(CFG)
+
+
+rule penetration:
+    input:
+        **study_smk.inputs(RESULTS, ENGINE),
+        deck="liggghts_inputs/in.penetration.liggghts",
+        bed=f"{RESULTS}/sample/bed.restart",
+    output:
+        **study_smk.outputs(RESULTS, "penetration"),
+    log:
+        f"{RESULTS}/{{case}}/penetration/penetration.log",
+    wildcard_constraints:
+        case="|".join(STUDY_CASES),
+    params:
+        stage="penetration",
+        cfg=STUDY_CFG,
+    threads: RANKS
+    script:
+        "../study_runs/snake_stage.py"

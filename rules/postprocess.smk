@@ -1,1 +1,44 @@
-# Stage: postprocess (rules to come)
+# Stage: post-processing. summary.csv (the default target) and VTK files for
+# ParaView from the study stages' outputs; the figures are in figures.smk.
+# Paths of the study stages' files come from postprocess/layout.py (one place).
+from postprocess import layout as pp_layout
+
+PP = CFG["postprocess"]
+PP_CASES = list(CFG.get("cases") or {})
+PP_LABELS = {c: str((CFG["cases"][c] or {}).get("label", c)) for c in PP_CASES}
+
+
+rule summary:
+    input:
+        forces=[str(pp_layout.forces(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.STAGES],
+    output:
+        f"{RESULTS}/summary.csv",
+    log:
+        f"{RESULTS}/logs/summary.log",
+    params:
+        cases=PP_CASES,
+        settings=PP,
+    script:
+        "../postprocess/scripts/summary.py"
+
+
+rule vtk_stage:
+    input:
+        particles=f"{RESULTS}/{{case}}/{{stage}}/particles_end.dump",
+        contacts=f"{RESULTS}/{{case}}/{{stage}}/contacts_end.dump" if PP["vtk_contacts"] else [],
+        wall_contacts=f"{RESULTS}/{{case}}/{{stage}}/wall_contacts_end.dump" if PP["vtk_contacts"] else [],
+        meshes=[f"{RESULTS}/{{case}}/{{stage}}/{m}" for m in pp_layout.MESH_FILES],
+    output:
+        directory(f"{RESULTS}/vtk/{{case}}/{{stage}}"),
+    log:
+        f"{RESULTS}/logs/vtk_{{case}}_{{stage}}.log",
+    wildcard_constraints:
+        stage="|".join(pp_layout.STAGES),
+    script:
+        "../postprocess/scripts/vtk.py"
+
+
+rule vtk:
+    input:
+        [f"{RESULTS}/vtk/{c}/{s}" for c in PP_CASES for s in pp_layout.STAGES],
+

@@ -1,1 +1,38 @@
-# Stage: sample (rules to come)
+# Stage: sample. The bed every study run starts from: generation + radius
+# expansion, gravity deposition with a tuned friction, friction back, damping
+# off, quasi-static equilibrium (sample_prep/prepare.py; decks in liggghts_inputs/).
+# `snakemake --cores 2 sample` prepares the `quick` bed; --config scale=medium|paper.
+
+SAMPLE_DIR = f"{RESULTS}/sample"
+
+
+rule prepare_sample:
+    input:
+        engine=ENGINE,
+        decks=[
+            "liggghts_inputs/in.sample_expand.liggghts",
+            "liggghts_inputs/in.sample_deposit.liggghts",
+            "liggghts_inputs/in.sample_equilibrate.liggghts",
+        ],
+        code=["sample_prep/prepare.py", "sample_prep/plan.py", "sample_prep/measure.py", "burrow/psd.py"],
+    output:
+        restart=f"{SAMPLE_DIR}/bed.restart",
+        data=f"{SAMPLE_DIR}/bed.data",
+        dump=f"{SAMPLE_DIR}/bed.dump",
+        contacts=f"{SAMPLE_DIR}/contacts.dump",
+        report=f"{SAMPLE_DIR}/sample_report.json",
+        psd=f"{SAMPLE_DIR}/psd.png",
+    params:
+        cfg=CFG,
+    log:
+        f"{SAMPLE_DIR}/prepare_sample.log",
+    threads: RANKS
+    run:
+        from sample_prep.prepare import prepare
+
+        prepare(params.cfg, Path(output.report).parent, binary=input.engine, ranks=threads, log_path=log[0])
+
+
+rule sample:
+    input:
+        rules.prepare_sample.output,

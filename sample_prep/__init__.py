@@ -1,1 +1,13 @@
-"""Stage package: sample_prep."""
+"""Sample preparation: the bed every study run starts from (stage `sample`).
+
+* :mod:`sample_prep.plan`: settings -> PSD draw, chamber, generation lattice,
+  timestep; every bad setting raises ConfigError before LIGGGHTS starts.
+* :mod:`sample_prep.prepare`: runs the three decks (expand, deposit with the
+  friction tuning, equilibrate) and writes ``bed.restart``, ``bed.data`` and
+  ``sample_report.json`` (entry point: ``python -m sample_prep.prepare``).
+* :mod:`sample_prep.measure`: porosity (core and bulk), surface, coordination,
+  unbalanced-force ratio from the dumps.
+* :mod:`sample_prep.checks`: the config-time check (registered in burrow.checks).
+
+The PSD itself is :mod:`burrow.psd` (shared with the calibration).
+"""

@@ -25,7 +25,7 @@ MeshMoverRadial::MeshMoverRadial(LAMMPS *lmp, AbstractMesh *_mesh, FixMoveMesh *
     rate_ivar_(-1)
 {
     // arg[0] = "radial"
-    if (narg != 12)
+    if (narg != 11)
         error->all(FLERR, "Illegal move/mesh radial: expected 'radial origin x y z axis ax ay az rate vr'");
     if (strcmp(arg[1], "origin"))
         error->all(FLERR, "Illegal move/mesh radial: expected keyword 'origin'");

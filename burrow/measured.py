@@ -1,0 +1,215 @@
+"""Measured triaxial curves in one tidy form, and the LEAP-2015 Ottawa F65 reader.
+
+The tidy form (one row per measured point) is what the calibration and the
+missing-effect stages read, whatever laboratory the data came from:
+
+========================  =====================================================
+column                    meaning
+========================  =====================================================
+``test``                  name of the test (one curve); any non-empty string
+``sigma3_kPa``            effective confining (cell) stress of that test, kPa,
+                          constant within a test, > 0
+``axial_strain``          axial strain, fraction (not %), compression positive
+``volumetric_strain``     volumetric strain, fraction, **contraction positive**
+                          (soil-mechanics sign; dilation is negative)
+``deviator_kPa``          q = sigma_axial' - sigma_radial', kPa
+========================  =====================================================
+
+Extra columns are kept. :func:`read_tidy` raises :class:`MeasuredDataError`
+naming the missing column, or the column, test and row of a bad value.
+
+LEAP-2015 (``shared/data/ottawa_f65_leap2015/raw``): :func:`read_leap` converts
+the 16 GWU files to the same form, plus ``mode`` (TC|TE) and ``e0``:
+
+- ``sigma3_kPa`` = horizontal_stress - pore_pressure of row 1 (the cell's
+  effective stress; stresses in the files are total, row 1 is isotropic);
+- strains: % -> fraction, signs as in the files (compression positive;
+  volumetric positive in contraction, like the tidy form);
+- ``deviator_kPa`` = the files' ``deviator_stress_kPa`` (vertical - horizontal),
+  not load/area, which differs by an undocumented strain-proportional
+  correction (README caveat 5);
+- TE (extension, cell pressure held, vertical stress lowered): the files'
+  signs are kept, so TE rows have axial_strain < 0 and deviator_kPa < 0, and
+  ``sigma3_kPa`` is still the cell (horizontal) effective stress, which in
+  extension is the *major* principal stress. Code that needs the compression
+  view of a TE test must flip both signs itself;
+- the duplicated last rows of two files (README caveat 8) are dropped, so the
+  axial strain of every test is strictly monotonic.
+"""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import REPO
+
+TIDY_COLUMNS = ("test", "sigma3_kPa", "axial_strain", "volumetric_strain", "deviator_kPa")
+LEAP_DIR = REPO.parent / "shared" / "data" / "ottawa_f65_leap2015" / "raw"
+_LEAP_NAME = re.compile(r"ottawa_f65_(?P<mode>TC|TE)_e(?P<e>\d{3})_s(?P<s>\d+)$")
+
+
+class MeasuredDataError(ValueError):
+    """Measured data that cannot be used: the message names the column and the row."""
+
+
+def validate_tidy(df: pd.DataFrame, source: str = "measured data") -> pd.DataFrame:
+    """Check a tidy table and return it with numeric columns as floats."""
+    missing = [c for c in TIDY_COLUMNS if c not in df.columns]
+    if missing:
+        raise MeasuredDataError(
+            f"{source}: missing column(s) {', '.join(missing)} "
+            f"(required: {', '.join(TIDY_COLUMNS)}; found: {', '.join(map(str, df.columns))})"
+        )
+    if len(df) == 0:
+        raise MeasuredDataError(f"{source}: no data rows")
+    df = df.copy()
+    names = df["test"]
+    bad = names.isna() | (names.astype(str).str.strip() == "")
+    if bad.any():
+        raise MeasuredDataError(f"{source}: empty test name in row {int(np.flatnonzero(bad)[0]) + 1}")
+    df["test"] = names.astype(str)
+    for col in TIDY_COLUMNS[1:]:
+        num = pd.to_numeric(df[col], errors="coerce")
+        bad = num.isna() | ~np.isfinite(num.to_numpy(dtype=float, na_value=np.nan))
+        if bad.any():
+            i = int(np.flatnonzero(bad.to_numpy())[0])
+            raise MeasuredDataError(
+                f"{source}: column {col} has a missing or non-numeric value {df[col].iloc[i]!r} "
+                f"(test {df['test'].iloc[i]!r}, data row {i + 1}); every value must be a finite number"
+            )
+        df[col] = num.astype(float)
+    if (df["sigma3_kPa"] <= 0).any():
+        i = int(np.flatnonzero((df["sigma3_kPa"] <= 0).to_numpy())[0])
+        raise MeasuredDataError(
+            f"{source}: sigma3_kPa = {df['sigma3_kPa'].iloc[i]} in test {df['test'].iloc[i]!r} "
+            f"(data row {i + 1}); the effective confining stress must be > 0 kPa"
+        )
+    for col in ("axial_strain", "volumetric_strain"):
+        big = df[col].abs() > 1.0
+        if big.any():
+            i = int(np.flatnonzero(big.to_numpy())[0])
+            raise MeasuredDataError(
+                f"{source}: {col} = {df[col].iloc[i]} in test {df['test'].iloc[i]!r} (data row {i + 1}); "
+                "strains are fractions in [-1, 1] (percent values must be divided by 100)"
+            )
+    for name, g in df.groupby("test", sort=False):
+        s3 = g["sigma3_kPa"]
+        if s3.max() - s3.min() > 1e-6 * max(1.0, abs(s3.mean())):
+            raise MeasuredDataError(
+                f"{source}: test {name!r} has more than one sigma3_kPa ({s3.min()} .. {s3.max()}); "
+                "the confining stress is one value per test"
+            )
+        if len(g) < 3:
+            raise MeasuredDataError(f"{source}: test {name!r} has {len(g)} rows; at least 3 points per test")
+    return df.reset_index(drop=True)
+
+
+def read_tidy(path: str | Path) -> pd.DataFrame:
+    """Read a tidy CSV of measured curves (``#`` lines are comments)."""
+    path = Path(path)
+    if not path.is_file():
+        raise MeasuredDataError(f"measured data file {path} does not exist")
+    try:
+        df = pd.read_csv(path, comment="#", skipinitialspace=True)
+    except pd.errors.EmptyDataError:
+        raise MeasuredDataError(f"{path}: empty file (expected a header {','.join(TIDY_COLUMNS)})") from None
+    df.columns = [str(c).strip() for c in df.columns]
+    return validate_tidy(df, source=str(path))
+
+
+def _read_leap_file(f: Path) -> pd.DataFrame:
+    m = _LEAP_NAME.match(f.stem)
+    if not m:
+        raise MeasuredDataError(f"{f}: not a LEAP file name (ottawa_f65_<TC|TE>_e<NNN>_s<kPa>.csv)")
+    raw = pd.read_csv(f, comment="#")
+    need = ["vertical_strain_pct", "volumetric_strain_pct", "deviator_stress_kPa",
+            "pore_pressure_kPa", "horizontal_stress_kPa"]
+    missing = [c for c in need if c not in raw.columns]
+    if missing:
+        raise MeasuredDataError(f"{f}: missing column(s) {', '.join(missing)}")
+    sigma3 = float(raw["horizontal_stress_kPa"].iloc[0] - raw["pore_pressure_kPa"].iloc[0])
+    ea = raw["vertical_strain_pct"].to_numpy(float) / 100.0
+    # keep rows whose axial strain moves on (drops the repeated last rows)
+    sign = 1.0 if m["mode"] == "TC" else -1.0
+    keep = np.ones(len(ea), bool)
+    last = -np.inf
+    for i, v in enumerate(sign * ea):
+        if v <= last:
+            keep[i] = False
+        else:
+            last = v
+    out = pd.DataFrame({
+        "test": f.stem,
+        "sigma3_kPa": sigma3,
+        "axial_strain": ea,
+        "volumetric_strain": raw["volumetric_strain_pct"].to_numpy(float) / 100.0,
+        "deviator_kPa": raw["deviator_stress_kPa"].to_numpy(float),
+        "mode": m["mode"],
+        "e0": int(m["e"]) / 1000.0,
+    })[keep]
+    return out
+
+
+def read_leap(dir: str | Path | None = None, modes=("TC",), e0=None) -> pd.DataFrame:
+    """The LEAP-2015 Ottawa F65 tests in the tidy form, plus ``mode`` and ``e0``.
+
+    ``modes``: which of "TC", "TE" to read; ``e0``: a void ratio (0.584, 0.604,
+    0.724), a list of them, or None for all. Tests are ordered by e0, mode, sigma3.
+    """
+    d = Path(dir) if dir is not None else LEAP_DIR
+    if not d.is_dir():
+        raise MeasuredDataError(f"LEAP folder {d} does not exist")
+    modes = (modes,) if isinstance(modes, str) else tuple(modes)
+    bad = [m for m in modes if m not in ("TC", "TE")]
+    if bad:
+        raise MeasuredDataError(f"read_leap: mode(s) {bad} (allowed: TC, TE)")
+    wanted = None
+    if e0 is not None:
+        wanted = [float(e0)] if np.isscalar(e0) else [float(x) for x in e0]
+    parts = []
+    for f in sorted(d.glob("ottawa_f65_*.csv")):
+        m = _LEAP_NAME.match(f.stem)
+        if not m or m["mode"] not in modes:
+            continue
+        e = int(m["e"]) / 1000.0
+        if wanted is not None and not any(abs(e - w) < 5e-4 for w in wanted):
+            continue
+        parts.append(_read_leap_file(f))
+    if not parts:
+        raise MeasuredDataError(f"read_leap: no test in {d} with modes {modes} and e0 {e0}")
+    df = pd.concat(parts, ignore_index=True)
+    order = df.groupby("test", sort=False).first()[["e0", "mode", "sigma3_kPa"]].sort_values(
+        ["e0", "mode", "sigma3_kPa"]).index
+    df["test"] = pd.Categorical(df["test"], categories=list(order), ordered=True)
+    df = df.sort_values("test", kind="stable")
+    df["test"] = df["test"].astype(str)
+    return validate_tidy(df.reset_index(drop=True), source=str(d))
+
+
+def leap_to_tidy(dir: str | Path | None, out_csv: str | Path, modes=("TC",), e0=None,
+                 sigma3_kPa=None) -> pd.DataFrame:
+    """Convert LEAP files to a tidy CSV (written as ``.part``, then renamed).
+
+    ``sigma3_kPa``: optional list of nominal confining stresses to keep (within 1 kPa).
+    """
+    df = read_leap(dir, modes=modes, e0=e0)
+    if sigma3_kPa is not None:
+        keep = np.zeros(len(df), bool)
+        for s in np.atleast_1d(sigma3_kPa):
+            keep |= np.abs(df["sigma3_kPa"].to_numpy() - float(s)) <= 1.0
+        if not keep.any():
+            raise MeasuredDataError(f"leap_to_tidy: no test at sigma3 {list(np.atleast_1d(sigma3_kPa))} kPa")
+        df = df[keep].reset_index(drop=True)
+    out = Path(out_csv)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    part = out.with_name(out.name + ".part")
+    with open(part, "w") as fh:
+        fh.write("# Ottawa F65, LEAP-2015 GWU drained triaxial tests, converted by burrow.measured.leap_to_tidy\n")
+        fh.write("# sigma3_kPa = horizontal - pore pressure of row 1; strains are fractions, compression "
+                 "positive, volumetric positive in contraction; deviator_kPa = vertical - horizontal\n")
+        df.to_csv(fh, index=False, float_format="%.8g")
+    part.replace(out)
+    return df

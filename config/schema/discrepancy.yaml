@@ -1,0 +1,236 @@
+# Stage: discrepancy (the missing-effect workflow, SPEC section 9).
+# Run: snakemake --cores 2 discrepancy --config measured=PATH
+properties:
+  measured:
+    type: string
+    minLength: 1
+    default: leap
+    description: >-
+      Tidy CSV of measured triaxial curves (columns test, sigma3_kPa, axial_strain,
+      volumetric_strain, deviator_kPa; strains as fractions, volumetric positive in
+      contraction). The report goes to results/discrepancy/<file stem>/. `leap` (default)
+      = the LEAP-2015 Ottawa F65 TC tests that the rule discrepancy_leap converts to
+      results/discrepancy/ottawa_f65_TC_e<e0 x 1000>.csv (settings in discrepancy.leap).
+  discrepancy:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: The missing-effect workflow on the triaxial model of the calibration stage.
+    properties:
+      preset:
+        type: string
+        enum: [quick, paper]
+        default: quick
+        description: Preset of the triaxial model (calibration.presets) used for every DEM run; quick is the CI preset.
+      cache_root:
+        type: string
+        minLength: 1
+        default: results/discrepancy/cache
+        description: Folder of the DEM run cache (runs keyed by their parameters, shared by every dataset).
+      seed:
+        type: integer
+        minimum: 1
+        maximum: 1000000
+        default: 1
+        description: Packing seed of every design and verification run.
+      noise_seeds:
+        type: array
+        minItems: 1
+        maxItems: 10
+        items: {type: integer, minimum: 1, maximum: 1000000}
+        default: [2, 3]
+        description: >-
+          Extra packing seeds of the baseline (E* at its configured value): their spread
+          against `seed` is the DEM's own noise. Must differ from `seed`.
+      sigma3_round_kPa:
+        type: number
+        minimum: 0
+        maximum: 100
+        default: 1.0
+        description: >-
+          The model runs at each test's sigma3 rounded to this step (0 = exact), so datasets
+          at the same nominal stresses share cached runs; curves are compared as q/sigma3.
+      grid_points:
+        type: integer
+        minimum: 10
+        maximum: 1000
+        default: 41
+        description: Points of the common axial-strain grid on which curves are compared (and counted by the BIC).
+      smoothing_strain:
+        type: number
+        minimum: 0
+        maximum: 0.05
+        default: 0.01
+        description: >-
+          Moving-average window (axial strain) applied alike to measured and simulated curves
+          before they are compared, and to read peaks; it removes a small DEM specimen's
+          stick-slip fluctuations (0 = none).
+      baseline:
+        type: object
+        default: {}
+        additionalProperties: false
+        description: >-
+          The baseline "spheres with friction only" (rolling resistance, cohesion and damping
+          are switched off whatever is set elsewhere). E* is its free parameter (refitted);
+          the others are held.
+        properties:
+          effective_modulus_Pa:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1.0e+12
+            default: 2.0e+8
+            description: Centre of the design of the baseline's free parameter E* (Pa).
+          kratio:
+            type: number
+            minimum: 0.1
+            maximum: 100
+            default: 5.0
+            description: PFC kratio = kn/ks of the baseline (held).
+          friction_deg:
+            type: number
+            minimum: 0
+            maximum: 60
+            default: 27
+            description: Interparticle friction angle of the baseline (held; freed by the `friction` candidate).
+          void_ratio:
+            type: number
+            minimum: 0.3
+            maximum: 1.2
+            default: 0.70
+            description: Target void ratio of the DEM specimen (held; as calibration.void_ratio).
+      free_levels:
+        type: array
+        minItems: 2
+        maxItems: 5
+        items: {type: number, exclusiveMinimum: 0, maximum: 100}
+        default: [0.5, 1.0, 2.0]
+        description: >-
+          Design levels of E*, as multiples of baseline.effective_modulus_Pa; must include 1.
+          The fits stay inside them (no extrapolation).
+      design:
+        type: string
+        enum: [additive, factorial]
+        default: additive
+        description: >-
+          additive: each effect's levels are run at the configured E* only, and the surrogate adds
+          the effect's change of the curves to the baseline's curves at every E* level (no
+          interaction; (levels - 1) x pressures runs per candidate). factorial: every effect level
+          at every E* level (the interaction is resolved; x len(free_levels) the runs).
+      candidates:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: string, enum: [rolling_resistance, cohesion, friction, stiffness, damping]}
+        default: [rolling_resistance, cohesion, friction, stiffness, damping]
+        description: The effects tried (discrepancy/library.py has a physical note on each).
+      effects:
+        type: object
+        default: {}
+        additionalProperties: false
+        description: Design levels of each effect's parameter (the level at which it is off is always added).
+        properties:
+          rolling_resistance:
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              levels:
+                type: array
+                minItems: 1
+                maxItems: 4
+                items: {type: number, minimum: 0, maximum: 2}
+                default: [0.2, 0.7]
+                description: Rolling resistance coefficients mu_r tried (0 = off is added).
+          cohesion:
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              levels:
+                type: array
+                minItems: 1
+                maxItems: 4
+                items: {type: number, minimum: 0, maximum: 0.4}
+                default: [0.05, 0.15]
+                description: >-
+                  SJKR cohesion energy density as k/E* (0 = off is added); k/E* < 0.5 keeps the
+                  net normal stiffness positive (0.4 at most, for unequal radii).
+          friction:
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              levels:
+                type: array
+                minItems: 1
+                maxItems: 4
+                items: {type: number, minimum: -25, maximum: 30}
+                default: [-20, 12]
+                description: Offsets (deg) added to baseline.friction_deg (0 = the baseline is added).
+          stiffness:
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              levels:
+                type: array
+                minItems: 1
+                maxItems: 4
+                items: {type: number, exclusiveMinimum: 0, maximum: 20}
+                default: [0.5, 2.0]
+                description: Multipliers of baseline.kratio (1 = the baseline is added).
+          damping:
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              levels:
+                type: array
+                minItems: 1
+                maxItems: 4
+                items: {type: number, minimum: 0, maximum: 1}
+                default: [0.3, 0.7]
+                description: Contact critical-damping ratios beta (normal = shear) tried (0 = off is added).
+      none_factor:
+        type: number
+        minimum: 1
+        maximum: 10
+        default: 1.5
+        description: >-
+          `none` is named when the baseline's DEM gap is below none_factor x the noise floor
+          sqrt(DEM seed gap^2 + measurement noise^2). A model that lacks nothing misses data
+          from another packing by about 1 x the floor (the seed gap is estimated from a few
+          seeds, hence the margin).
+      feature_tolerance:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10
+        default: 0.1
+        description: A feature whose relative error stays above this after the fix is reported as a remaining gap.
+      verify_runner_up:
+        type: boolean
+        default: true
+        description: Also run the runner-up at its fitted parameters with DEM (its gap then comes from DEM too).
+      workers:
+        type: integer
+        minimum: 1
+        maximum: 64
+        default: 2
+        description: Parallel DEM runs when the workflow runs in one process (tests, run_all).
+      leap:
+        type: object
+        default: {}
+        additionalProperties: false
+        description: Which LEAP-2015 tests the rule discrepancy_leap converts to the default `measured` CSV.
+        properties:
+          e0:
+            type: number
+            enum: [0.584, 0.604, 0.724]
+            default: 0.724
+            description: Void ratio group of the tests.
+          sigma3_kPa:
+            type: array
+            minItems: 1
+            items: {type: number, enum: [100, 200, 300, 500, 600, 700]}
+            default: [100, 200, 300]
+            description: Nominal confining stresses kept.

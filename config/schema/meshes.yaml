@@ -1,0 +1,119 @@
+# Stage meshes: the penetrator's shapes (cases) and how finely they are meshed.
+# Lengths of the shapes in mm, as in the paper (Table 2 / Fig. 3c); the STL files are in metres.
+# Cross-field rules (w1 = w3 for a spheroid, shape-dependent keys, increasing profile z)
+# are checked in meshes/checks.py and again by the generator.
+definitions:
+  penetrator_case:
+    type: object
+    additionalProperties: false
+    required: [shape, lc_mm]
+    description: >-
+      One penetrator: a shell (shape below) on a conical foot of length lc_mm whose top
+      diameter is the shell's bottom diameter. The shell runs from the foot's top upward.
+    properties:
+      shape:
+        type: string
+        enum: [cylinder, spheroid, profile]
+        description: >-
+          cylinder: diameter w1_mm (w2_mm, w3_mm optional, must equal w1_mm);
+          spheroid: prolate spheroid truncated at both ends, end diameters w1_mm = w3_mm,
+          equator diameter w2_mm > w1_mm at mid-length, length ls_mm;
+          profile: any axisymmetric shell given by profile_mm.
+      label:
+        type: string
+        description: Name of the case in figures and tables (default the case's key).
+      w1_mm:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000
+        description: Shell top diameter w1 (mm); paper 25.
+      w2_mm:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000
+        description: Shell mid (widest) diameter w2 (mm); paper 25 (case 1), 29 (case 2).
+      w3_mm:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000
+        description: Shell bottom diameter w3 (mm), also the foot's top diameter; paper 25.
+      ls_mm:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10000
+        description: Shell length ls (mm); paper 150. For shape profile it is the last z (may be left out).
+      lc_mm:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10000
+        description: Foot (cone) length lc (mm); paper 21.65, a 60 deg cone on a 25 mm shell.
+      profile_mm:
+        type: array
+        description: >-
+          Shell profile for shape profile: at least two [z, diameter] points in mm, z upward
+          from the shell bottom, starting at 0 and strictly increasing, every diameter > 0
+          (checked in meshes/checks.py, which names the offending point).
+      interpolation:
+        type: string
+        enum: [pchip, linear]
+        default: pchip
+        description: >-
+          How profile_mm points are joined: pchip (smooth, shape-preserving cubic: no
+          overshoot between the points) or linear (conical pieces, kinks kept as mesh edges).
+properties:
+  cases:
+    type: object
+    description: >-
+      The penetrators studied, one entry per case (the key names the files
+      results/meshes/{case}_*.stl). A parametric study of shell shape = more entries.
+    minProperties: 1
+    propertyNames:
+      pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
+    additionalProperties: {$ref: "#/definitions/penetrator_case"}
+    default:
+      case1: {shape: cylinder, label: "Case 1 (cylinder)", w1_mm: 25, w2_mm: 25, w3_mm: 25, ls_mm: 150, lc_mm: 21.65}
+      case2: {shape: spheroid, label: "Case 2 (fusiform)", w1_mm: 25, w2_mm: 29, w3_mm: 25, ls_mm: 150, lc_mm: 21.65}
+  meshes:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: >-
+      Mesh settings of the penetrator STL files (shared by every scale). Triangle size follows
+      the chord-deviation rule: the surface deviates from the exact shape by less than
+      max_deviation_fraction x smallest_particle_radius_mm (measured, and refined until it holds).
+    properties:
+      smallest_particle_radius_mm:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000
+        default: 1.25
+        description: >-
+          Smallest particle radius of the paper-scale sample (mm) that the deviation rule refers to.
+          Assumption: Ottawa F65 scaled x25 with the fines truncated at 0.1 mm, i.e. 0.1 mm x 25 / 2
+          = 1.25 mm (the sample stage chooses the real truncation; set this to match it).
+      max_deviation_fraction:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.02
+        description: Largest allowed distance of the mesh from the exact surface, as a fraction of smallest_particle_radius_mm (2 %, i.e. 0.025 mm by default).
+      max_element_size_mm:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000
+        default: 2.5
+        description: Upper bound of the triangle size (mm); the deviation rule gives about 1.1 mm on a 25 mm shell.
+      min_element_size_mm:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000
+        default: 0.05
+        description: Lower bound of the triangle size (mm), reached only near the cone's apex; must be below max_element_size_mm.
+      tip_z_m:
+        type: number
+        minimum: -1000
+        maximum: 1000
+        default: 0.0
+        description: >-
+          Height of the foot's tip in the STL files (m); axis at x = y = 0, z up. The study decks
+          place the penetrator with `fix mesh/surface ... move`.

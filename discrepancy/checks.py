@@ -1,0 +1,31 @@
+"""Cross-field checks of the discrepancy settings (registered with burrow.config)."""
+from __future__ import annotations
+
+from burrow.config import ConfigError, register_check
+
+
+@register_check
+def check_discrepancy(cfg: dict) -> None:
+    d = cfg.get("discrepancy")
+    if not d:
+        return
+    if not any(abs(float(x) - 1.0) < 1e-12 for x in d["free_levels"]):
+        raise ConfigError(
+            f"invalid setting discrepancy.free_levels: {d['free_levels']} (allowed: must include 1, "
+            "the configured E*, where the effects and the extra seeds are run)")
+    if d["seed"] in d["noise_seeds"]:
+        raise ConfigError(
+            f"invalid setting discrepancy.noise_seeds: {d['noise_seeds']} contains discrepancy.seed = "
+            f"{d['seed']} (allowed: seeds other than it, or the DEM spread would read 0)")
+    mu = float(d["baseline"]["friction_deg"])
+    for off in d["effects"]["friction"]["levels"]:
+        if not 0.0 < mu + float(off) <= 60.0:
+            raise ConfigError(
+                f"invalid setting discrepancy.effects.friction.levels: {off} makes the friction angle "
+                f"{mu + float(off)} deg with baseline.friction_deg = {mu} (allowed: angles in (0, 60])")
+    kr = float(d["baseline"]["kratio"])
+    for m in d["effects"]["stiffness"]["levels"]:
+        if not 0.1 <= kr * float(m) <= 100.0:
+            raise ConfigError(
+                f"invalid setting discrepancy.effects.stiffness.levels: {m} makes kratio {kr * float(m)} "
+                f"with baseline.kratio = {kr} (allowed: kratio in [0.1, 100])")

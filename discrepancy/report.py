@@ -1,0 +1,157 @@
+"""The evidence: report.json, report.md, curves.png and features.png."""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from burrow.liggghts import atomic_write_text  # noqa: E402
+
+from . import features as F  # noqa: E402
+
+
+def _jsonable(o):
+    if isinstance(o, dict):
+        return {str(k): _jsonable(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_jsonable(v) for v in o]
+    if isinstance(o, (np.floating, float)):
+        return None if not np.isfinite(o) else float(o)
+    if isinstance(o, (np.integer,)):
+        return int(o)
+    if isinstance(o, np.bool_):
+        return bool(o)
+    return o
+
+
+def _savefig(fig, path: Path):
+    part = path.with_name(path.stem + ".part" + path.suffix)
+    fig.savefig(part, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    os.replace(part, path)
+
+
+def curves_figure(rep: dict, measured: pd.DataFrame, verify: pd.DataFrame, path: Path):
+    named = rep["named_effect"]
+    after = named if named != "none" else rep["best_candidate"]
+    top = rep["grid_top_strain"]
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for col, (who, title) in enumerate([("baseline", "before: baseline (spheres + friction)"),
+                                        (after, f"after: + {after}" + (" (not named)" if named == "none" else ""))]):
+        ax_q, ax_v = axes[0, col], axes[1, col]
+        sim = verify[verify["effect"] == who]
+        for k, (name, m) in enumerate(measured.groupby("test", sort=False)):
+            c = colors[k % len(colors)]
+            s3 = rep["tests"][name]
+            m = m[m["axial_strain"] <= top + 1e-9]
+            ax_q.plot(100 * m["axial_strain"], m["deviator_kPa"], ".", ms=2.5, color=c,
+                      label=f"measured {name} ({m['sigma3_kPa'].iloc[0]:.0f} kPa)")
+            ax_v.plot(100 * m["axial_strain"], 100 * m["volumetric_strain"], ".", ms=2.5, color=c)
+            s = sim[np.isclose(sim["sigma3_kPa"], s3)]
+            s = s[s["axial_strain"] <= top + 1e-9]
+            ax_q.plot(100 * s["axial_strain"], s["deviator_kPa"], "-", lw=1.8, color=c, label=f"DEM {s3:.0f} kPa")
+            ax_v.plot(100 * s["axial_strain"], 100 * s["volumetric_strain"], "-", lw=1.8, color=c)
+        ax_q.set_title(title, fontsize=10)
+        ax_q.set_ylabel("deviator q (kPa)")
+        ax_v.set_ylabel("volumetric strain (%), contraction +")
+        ax_v.set_xlabel("axial strain (%)")
+        ax_v.invert_yaxis()
+        for a in (ax_q, ax_v):
+            a.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7, loc="lower right")
+    fig.suptitle(f"measured (dots) beside DEM (lines); gap {rep['gap_before']:.3f} -> {rep['gap_after']:.3f}",
+                 fontsize=11)
+    _savefig(fig, path)
+
+
+def features_figure(rep: dict, path: Path):
+    names = list(F.FEATURES) + ["curves (gap)"]
+    before = [rep["feature_gaps_before"][f] for f in F.FEATURES] + [rep["gap_before"]]
+    after = [rep["feature_gaps_after"][f] for f in F.FEATURES] + [rep["gap_after"]]
+    x = np.arange(len(names))
+    fig, ax = plt.subplots(figsize=(8.5, 4))
+    ax.bar(x - 0.2, before, 0.4, label="before (baseline)", color="0.6")
+    label = "after (+ " + rep["named_effect"] + ")" if rep["named_effect"] != "none" else "after (none named)"
+    ax.bar(x + 0.2, after, 0.4, label=label, color="tab:blue")
+    ax.axhline(rep["noise"]["floor"], color="tab:red", ls="--", lw=1, label="noise floor (curve gap)")
+    ax.set_xticks(x, names, rotation=20)
+    ax.set_ylabel("relative error (RMS over tests)")
+    ax.legend(fontsize=8)
+    ax.grid(axis="y", alpha=0.3)
+    _savefig(fig, path)
+
+
+def markdown(rep: dict) -> str:
+    L = []
+    named = rep["named_effect"]
+    L.append(f"# Missing-effect report: {Path(rep.get('measured', '')).name}\n")
+    L.append(f"**Named effect: `{named}`**" + (f" with {_fmt_params(rep['parameters'])}" if named != "none" else ""))
+    L.append("")
+    L.append(f"- gap before (baseline, DEM at its fitted E*): **{rep['gap_before']:.4f}**; "
+             f"after: **{rep['gap_after']:.4f}** ({100 * rep['gap_reduction']:.0f} % smaller)")
+    nz = rep["noise"]
+    L.append(f"- noise floor {nz['floor']:.4f} = sqrt(DEM seed-to-seed gap {nz['dem_seed_gap']:.4f}^2 + "
+             f"measurement noise {nz['measurement']['gap']:.4f}^2); `none` if the baseline's gap is below "
+             f"{rep['none_factor']} x the floor")
+    if rep["none_reasons"]:
+        L.append("- why `none`: " + "; ".join(rep["none_reasons"]))
+    ru = rep.get("runner_up")
+    if ru:
+        L.append(f"- runner-up: `{ru['name']}`, {rep['criterion']} margin {ru['margin']:.1f}"
+                 + (f", DEM gap {ru['gap_dem']:.4f}" if ru.get("gap_dem") is not None else ""))
+    L.append(f"- criterion: {rep['criterion_note']}")
+    L.append(f"- features fixed: {', '.join(rep['features_fixed']) or '-'}; remaining above "
+             f"{rep['feature_tolerance']:.0%}: {', '.join(rep['features_remaining']) or '-'}")
+    L.append("")
+    L.append("## Ranking\n")
+    L.append("| rank | candidate | params | gap (surrogate) | gap (DEM) | cv gap | BIC | ΔBIC vs baseline | at design bound |")
+    L.append("|---|---|---|---|---|---|---|---|---|")
+    b = rep["baseline"]
+    for i, c in enumerate(rep["ranking"], 1):
+        L.append(f"| {i} | `{c['name']}` | {_fmt_params(c['parameters'])} | {c['gap']:.4f} | "
+                 f"{'' if c['gap_dem'] is None else format(c['gap_dem'], '.4f')} | "
+                 f"{'' if c['cv_gap'] is None else format(c['cv_gap'], '.4f')} | {c['score']:.1f} | "
+                 f"{c['delta_score_vs_baseline']:.1f} | {'yes' if c['at_bound'] else ''} |")
+    L.append(f"| - | baseline | {_fmt_params(b['parameters'])} | {b['gap']:.4f} | {rep['gap_before']:.4f} | "
+             f"{'' if b['cv_gap'] is None else format(b['cv_gap'], '.4f')} | {b['score']:.1f} | 0 | "
+             f"{'yes' if b['at_bound'] else ''} |")
+    L.append("")
+    L.append("## Features (relative error, RMS over tests)\n")
+    L.append("| feature | before | after |")
+    L.append("|---|---|---|")
+    for f in F.FEATURES:
+        L.append(f"| {f} | {rep['feature_gaps_before'][f]:.3f} | {rep['feature_gaps_after'][f]:.3f} |")
+    L.append(f"| curves (gap) | {rep['gap_before']:.4f} | {rep['gap_after']:.4f} |")
+    L.append("")
+    L.append("![curves](curves.png)\n")
+    L.append("![features](features.png)\n")
+    L.append("## Feature values per test\n")
+    L.append("| test | source | E50 (kPa) | q_peak (kPa) | eps_peak | dilatancy | q_residual (kPa) |")
+    L.append("|---|---|---|---|---|---|---|")
+    for src, key in (("measured", "features_measured"), ("before", "features_before"), ("after", "features_after")):
+        for r in rep[key]:
+            L.append(f"| {r['test']} | {src} | {r['E50']:.0f} | {r['q_peak']:.1f} | {r['eps_peak']:.4f} | "
+                     f"{r['dilatancy']:.3f} | {r['q_residual']:.1f} |")
+    return "\n".join(L) + "\n"
+
+
+def _fmt_params(p: dict) -> str:
+    return ", ".join(f"{k} = {v:.4g}" for k, v in p.items())
+
+
+def write_report(rep: dict, measured: pd.DataFrame, verify: pd.DataFrame, out_dir) -> None:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    curves_figure(rep, measured, verify, out / "curves.png")
+    features_figure(rep, out / "features.png")
+    atomic_write_text(out / "report.md", markdown(rep))
+    # report.json last: it is the rule's declared output
+    atomic_write_text(out / "report.json", json.dumps(_jsonable(rep), indent=1) + "\n")

@@ -1,0 +1,450 @@
+"""The missing-effect workflow: gap, candidates, verdict, evidence.
+
+Steps (each a function, called by the Snakemake rules one per job, or all at
+once by :func:`run_all`):
+
+1. :func:`design` -- a fixed design of DEM runs, independent of the measured
+   curves except for their confining stresses: the baseline at a few levels of
+   its free parameter E*, each candidate at a few levels of its own parameter
+   (``design: additive``: at the configured E* only, the effect's change of the
+   curves added to the baseline's at every E*; ``factorial``: at every E*
+   level), and the baseline at a few extra seeds (the DEM's own seed-to-seed
+   spread). Every run is cached on disk by its
+   parameters (calibration.triaxial), so datasets at the same confining
+   stresses share the runs.
+2. :func:`fit` -- per candidate, a surrogate through its design
+   (discrepancy.surrogate) is fitted to the measured curves over (E*, theta);
+   the baseline over E* alone. Scores: BIC from the normalised residual
+   (n = all grid points of both channels of every test; k = 1 for the
+   baseline, 2 for a candidate); beside it the leave-one-pressure-out
+   cross-validated gap.
+3. :func:`verify_jobs` -- the baseline, the winner and the runner-up at their
+   fitted parameters are run with DEM: ``gap_before`` and ``gap_after`` are
+   these DEM gaps, never surrogate values.
+4. :func:`verdict` -- the named effect is the lowest-BIC candidate, or
+   ``none`` when the baseline's DEM gap is within ``none_factor`` times the
+   noise floor sqrt(seed_gap^2 + measurement_gap^2), when no candidate beats
+   the baseline's BIC, or when the winner's DEM run does not shrink the gap.
+"""
+from __future__ import annotations
+
+import json
+import math
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from burrow import measured as measured_io
+
+from . import features as F
+from .library import EFFECTS, FREE, baseline_params, design_levels
+from .surrogate import GridSurrogate
+
+CURVE_COLUMNS = ("axial_strain", "volumetric_strain", "deviator_kPa")
+
+
+# ------------------------------------------------------------------ the model
+class DemModel:
+    """The triaxial DEM model of the calibration stage, with this stage's preset and cache."""
+
+    def __init__(self, preset="quick", cache_root=None, simulate=None):
+        if simulate is None:
+            from calibration.triaxial import simulate  # the real model; imported late (engine needed)
+        self.simulate = simulate
+        self.preset = preset
+        self.cache_root = cache_root
+
+    def run(self, params: dict, sigma3_kPa: float, seed: int) -> pd.DataFrame:
+        kw = {"preset": self.preset, "seed": int(seed)}
+        if self.cache_root is not None:
+            kw["cache_root"] = self.cache_root
+        df = self.simulate(dict(params), float(sigma3_kPa), **kw)
+        missing = [c for c in CURVE_COLUMNS if c not in df.columns]
+        if missing:
+            raise RuntimeError(f"the model returned no column(s) {missing}")
+        return df
+
+    def run_many(self, jobs: list[dict], workers: int = 1) -> list[pd.DataFrame]:
+        """Run jobs (dicts with params, sigma3_kPa, seed) on ``workers`` threads.
+
+        Each DEM run is its own LIGGGHTS process, so threads are enough.
+        """
+        if workers <= 1 or len(jobs) <= 1:
+            return [self.run(j["params"], j["sigma3_kPa"], j["seed"]) for j in jobs]
+        with ThreadPoolExecutor(max_workers=workers) as ex:
+            futs = [ex.submit(self.run, j["params"], j["sigma3_kPa"], j["seed"]) for j in jobs]
+            return [f.result() for f in futs]
+
+
+# --------------------------------------------------------------- measured data
+def load_measured(path, dcfg: dict) -> tuple[pd.DataFrame, dict]:
+    """The measured curves, and for each test the confining stress the model runs at.
+
+    The model runs at sigma3 rounded to ``sigma3_round_kPa`` (q is compared as
+    q/sigma3, so a 0.05 kPa difference is immaterial), which lets datasets
+    measured at the same nominal stresses share the cached runs.
+    """
+    df = measured_io.read_tidy(path)
+    step = float(dcfg["sigma3_round_kPa"])
+    tests = {}
+    for name, g in df.groupby("test", sort=False):
+        s3 = float(g["sigma3_kPa"].iloc[0])
+        tests[name] = round(s3 / step) * step if step > 0 else s3
+    if (df["axial_strain"] < 0).any():
+        raise measured_io.MeasuredDataError(
+            f"{path}: negative axial strain (an extension test?); the model shears in compression only")
+    return df, tests
+
+
+# ------------------------------------------------------------------ the design
+def _base(dcfg):
+    return baseline_params(dcfg["baseline"])
+
+
+def design(dcfg: dict, sigma3s) -> dict[str, list[dict]]:
+    """All DEM jobs of the fixed design, by group: baseline, each candidate, seeds."""
+    base = _base(dcfg)
+    s3s = sorted(set(float(s) for s in sigma3s))
+    seed = int(dcfg["seed"])
+    u_levels = np.log(np.asarray(dcfg["free_levels"], float))
+    groups: dict[str, list[dict]] = {"baseline": []}
+
+    def point(group, effect, u, t, theta):
+        p = dict(base)
+        p[FREE] = base[FREE] * math.exp(u)
+        if effect is not None:
+            p = EFFECTS[effect].params(p, theta)
+        return [{"group": group, "effect": effect or "", "u": float(u), "t": float(t), "theta": float(theta),
+                 "seed": seed, "sigma3_kPa": s3, "params": p} for s3 in s3s]
+
+    for u in u_levels:
+        groups["baseline"] += point("baseline", None, u, 0.0, 0.0)
+    for name in dcfg["candidates"]:
+        eff = EFFECTS[name]
+        off = eff.theta_off(base)
+        jobs = []
+        for theta in design_levels(eff, base, dcfg["effects"][name]["levels"]):
+            if abs(theta - off) < 1e-12:
+                continue  # = the baseline's runs
+            t = math.log(theta / off) if eff.log else theta
+            for u in (u_levels if dcfg["design"] == "factorial" else [0.0]):
+                jobs += point(name, name, u, t, theta)
+        groups[name] = jobs
+    if 0.0 not in [round(float(u), 12) for u in u_levels]:
+        raise ValueError("discrepancy.free_levels must include 1 (the configured E*)")
+    seeds = []
+    for s in dcfg["noise_seeds"]:
+        for j in point("seeds", None, 0.0, 0.0, 0.0):
+            j["seed"] = int(s)
+            seeds.append(j)
+    groups["seeds"] = seeds
+    return groups
+
+
+def runs_table(jobs: list[dict], curves: list[pd.DataFrame]) -> pd.DataFrame:
+    """One long table of the runs of a group (curve rows + the design coordinates)."""
+    parts = []
+    for k, (j, c) in enumerate(zip(jobs, curves)):
+        d = pd.DataFrame({col: c[col].to_numpy(float) for col in CURVE_COLUMNS})
+        for key in ("group", "effect", "u", "t", "theta", "seed", "sigma3_kPa"):
+            d[key] = j[key]
+        d["run"] = k
+        d["params"] = json.dumps(j["params"], sort_keys=True)
+        parts.append(d)
+    return pd.concat(parts, ignore_index=True)
+
+
+def run_group(jobs, model: DemModel, workers: int) -> pd.DataFrame:
+    return runs_table(jobs, model.run_many(jobs, workers))
+
+
+def _curve(df: pd.DataFrame, s3: float) -> pd.DataFrame:
+    c = df[list(CURVE_COLUMNS)].copy()
+    c["sigma3_kPa"] = s3
+    return c
+
+
+# ---------------------------------------------------------------------- fits
+class Problem:
+    """The measured curves on the common grid, with the normalisation."""
+
+    def __init__(self, measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict):
+        self.tests = tests
+        self.names = list(tests)
+        self.measured = measured
+        self.meas_curves = {n: g for n, g in measured.groupby("test", sort=False)}
+        sim_top = float(runs.groupby(["group", "run"])["axial_strain"].max().min())
+        self.grid = F.common_grid(measured, sim_top, dcfg["grid_points"])
+        self.top = float(self.grid[-1])
+        self.smooth = float(dcfg["smoothing_strain"])
+        self.meas_grid = {n: F.to_grid(self.meas_curves[n], self.grid, self.smooth) for n in self.names}
+        self.sq, self.sv = F.scales(self.meas_grid)
+        self.target = self.stack(self.meas_grid)
+        ng = len(self.grid)
+        w = []
+        for _ in self.names:
+            w += [np.full(ng, 1 / self.sq), np.full(ng, 1 / self.sv)]
+        self.weights = np.concatenate(w)
+        self.test_of = np.concatenate([np.full(2 * ng, i) for i in range(len(self.names))])
+
+    def stack(self, grids: dict) -> np.ndarray:
+        return np.concatenate([np.concatenate([grids[n]["ratio"], grids[n]["ev"]]) for n in self.names])
+
+    def unstack(self, vec: np.ndarray) -> dict:
+        ng = len(self.grid)
+        out = {}
+        for i, n in enumerate(self.names):
+            seg = vec[2 * ng * i: 2 * ng * (i + 1)]
+            out[n] = {"sigma3_kPa": self.tests[n], "ratio": seg[:ng], "ev": seg[ng:]}
+        return out
+
+    def sim_grids(self, runs_by_s3: dict) -> dict:
+        """Grid curves of one parameter set: runs_by_s3 maps model sigma3 -> curve."""
+        return {n: F.to_grid(_curve(runs_by_s3[self.tests[n]], self.tests[n]), self.grid, self.smooth)
+                for n in self.names}
+
+    def vector(self, runs_by_s3: dict) -> np.ndarray:
+        return self.stack(self.sim_grids(runs_by_s3))
+
+    def gap_of(self, vec: np.ndarray) -> float:
+        r = (vec - self.target) * self.weights
+        return float(np.sqrt(np.mean(r ** 2)))
+
+
+def _point_curves(runs: pd.DataFrame) -> dict:
+    """(group, u, t, seed) -> {sigma3: curve}."""
+    out: dict = {}
+    for (g, u, t, seed, s3), d in runs.groupby(["group", "u", "t", "seed", "sigma3_kPa"], sort=False):
+        out.setdefault((g, round(u, 12), round(t, 12), int(seed)), {})[float(s3)] = d
+    return out
+
+
+def _bic(rss: float, n: int, k: int) -> float:
+    return float(n * math.log(max(rss, 1e-300) / n) + k * math.log(n))
+
+
+def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> dict:
+    """Fit the baseline and every candidate through their designs; rank them."""
+    prob = Problem(measured, tests, runs, dcfg)
+    base = _base(dcfg)
+    seed = int(dcfg["seed"])
+    pts = _point_curves(runs)
+    u_levels = np.round(np.log(np.asarray(dcfg["free_levels"], float)), 12)
+    base_rows = np.array([prob.vector(pts[("baseline", u, 0.0, seed)]) for u in u_levels])
+    n = len(prob.target)
+
+    def cv_gap(sur: GridSurrogate, fix_t=None):
+        if len(prob.names) < 2:
+            return None
+        sq = []
+        for i in range(len(prob.names)):
+            keep = prob.test_of != i
+            u, t, _ = sur.fit(prob.target, prob.weights, fix_t=fix_t, mask=keep)
+            r = ((sur(u, t) - prob.target) * prob.weights)[~keep]
+            sq.append(r ** 2)
+        return float(np.sqrt(np.mean(np.concatenate(sq))))
+
+    # baseline: E* only
+    bsur = GridSurrogate(u_levels, [0.0], base_rows[:, None, :])
+    bu, _, brss = bsur.fit(prob.target, prob.weights, fix_t=0.0)
+    baseline = {
+        "name": "baseline", "n_params": 1, "u": bu, "theta": None,
+        "gap": float(math.sqrt(brss / n)), "score": _bic(brss, n, 1),
+        "cv_gap": cv_gap(bsur, fix_t=0.0),
+        "parameters": {FREE: base[FREE] * math.exp(bu)},
+        "model_params": {**base, FREE: base[FREE] * math.exp(bu)},
+        "at_bound": _at_bound(bu, bsur.bounds[0]),
+    }
+    cands = []
+    for name in dcfg["candidates"]:
+        eff = EFFECTS[name]
+        off = eff.theta_off(base)
+        t_levels = []
+        for theta in design_levels(eff, base, dcfg["effects"][name]["levels"]):
+            t_levels.append(round(math.log(theta / off), 12) if eff.log else round(float(theta), 12))
+        t_off = 0.0 if eff.log else round(float(off), 12)
+        vals = np.empty((len(u_levels), len(t_levels), n))
+        i0 = list(u_levels).index(0.0)
+        for i, u in enumerate(u_levels):
+            for j, t in enumerate(t_levels):
+                if abs(t - t_off) < 1e-12:
+                    vals[i, j] = base_rows[i]
+                elif dcfg["design"] == "factorial":
+                    vals[i, j] = prob.vector(pts[(name, u, t, seed)])
+                else:
+                    # additive: the effect's change of the curves, measured at E* x 1,
+                    # is taken as independent of E* (the DEM verification run checks it)
+                    vals[i, j] = base_rows[i] + prob.vector(pts[(name, 0.0, t, seed)]) - base_rows[i0]
+        sur = GridSurrogate(u_levels, t_levels, vals)
+        u, t, rss = sur.fit(prob.target, prob.weights)
+        theta = off * math.exp(t) if eff.log else t
+        fitted = {**base, FREE: base[FREE] * math.exp(u)}
+        mp = eff.params(fitted, theta)
+        cands.append({
+            "name": name, "n_params": 2, "u": u, "theta": theta,
+            "gap": float(math.sqrt(rss / n)), "score": _bic(rss, n, 2),
+            "cv_gap": cv_gap(sur),
+            "parameters": {FREE: fitted[FREE], **eff.report(fitted, theta)},
+            "model_params": mp,
+            "at_bound": _at_bound(u, sur.bounds[0]) or _at_bound(t, sur.bounds[1]),
+            "note": eff.note,
+        })
+    cands.sort(key=lambda c: c["score"])
+    for c in cands:
+        c["delta_score_vs_baseline"] = c["score"] - baseline["score"]
+    # the DEM's own spread and the measurement's noise, in the gap metric
+    seed_gaps = []
+    ref = prob.unstack(base_rows[list(u_levels).index(0.0)]) if 0.0 in list(u_levels) else None
+    for s in dcfg["noise_seeds"]:
+        key = ("seeds", 0.0, 0.0, int(s))
+        if ref is not None and key in pts:
+            seed_gaps.append(F.gap(prob.sim_grids(pts[key]), ref, prob.sq, prob.sv))
+    seed_gap = float(np.sqrt(np.mean(np.square(seed_gaps)))) if seed_gaps else 0.0
+    meas = F.measurement_noise(measured, prob.sq, prob.sv)
+    return {
+        "criterion": "BIC",
+        "criterion_note": (f"BIC = n ln(RSS/n) + k ln n on the normalised residuals of q/sigma3 and eps_v at "
+                           f"{len(prob.grid)} strain points x 2 channels x {len(prob.names)} tests (n = {n}); "
+                           "k = 1 (baseline: E*) or 2 (E* + the effect's parameter). cv_gap: "
+                           "leave-one-pressure-out cross-validated gap of the same fits."),
+        "n_residuals": n,
+        "grid": prob.grid.tolist(),
+        "scales": {"stress_ratio": prob.sq, "volumetric": prob.sv},
+        "tests": tests,
+        "baseline": baseline,
+        "candidates": cands,
+        "noise": {"measurement": meas, "dem_seed_gap": seed_gap, "dem_seed_gaps": seed_gaps,
+                  "floor": float(math.hypot(seed_gap, meas["gap"]))},
+    }
+
+
+def _at_bound(v, bounds, tol=1e-6):
+    lo, hi = bounds
+    return bool(hi > lo and (v <= lo + tol * (hi - lo) or v >= hi - tol * (hi - lo)))
+
+
+# -------------------------------------------------------------- verification
+def verify_jobs(fitres: dict, dcfg: dict) -> list[dict]:
+    """DEM runs at the fitted parameters: the baseline, the winner, the runner-up."""
+    seed = int(dcfg["seed"])
+    who = [fitres["baseline"]] + fitres["candidates"][: 2 if dcfg["verify_runner_up"] else 1]
+    jobs = []
+    for c in who:
+        for s3 in sorted(set(fitres["tests"].values())):
+            jobs.append({"group": "verify", "effect": c["name"], "u": c["u"], "t": 0.0,
+                         "theta": c["theta"] if c["theta"] is not None else 0.0,
+                         "seed": seed, "sigma3_kPa": float(s3), "params": c["model_params"]})
+    return jobs
+
+
+# ------------------------------------------------------------------- verdict
+def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dict,
+            verify: pd.DataFrame, dcfg: dict) -> dict:
+    """The named effect (or none), with the DEM gaps and features before and after."""
+    prob = Problem(measured, tests, runs, dcfg)
+    curves = {}
+    for name, d in verify.groupby("effect", sort=False):
+        curves[name] = {float(s3): g for s3, g in d.groupby("sigma3_kPa")}
+    meas_feat = F.feature_table(prob.meas_curves, prob.top, prob.smooth)
+
+    def evaluate(name):
+        by_s3 = curves[name]
+        grids = prob.sim_grids(by_s3)
+        sim_curves = {n: _curve(by_s3[tests[n]], tests[n]) for n in prob.names}
+        feats = F.feature_table(sim_curves, prob.top, prob.smooth)
+        return {"gap": F.gap(grids, prob.meas_grid, prob.sq, prob.sv),
+                "channels": F.channel_gaps(grids, prob.meas_grid, prob.sq, prob.sv),
+                "feature_gaps": F.feature_gaps(feats, meas_feat),
+                "features": feats.reset_index().to_dict(orient="records")}
+
+    before = evaluate("baseline")
+    best = fitres["candidates"][0]
+    runner = fitres["candidates"][1] if len(fitres["candidates"]) > 1 else None
+    best_eval = evaluate(best["name"])
+    runner_eval = evaluate(runner["name"]) if runner is not None and runner["name"] in curves else None
+    floor = fitres["noise"]["floor"]
+    reasons = []
+    if before["gap"] <= dcfg["none_factor"] * floor:
+        reasons.append(f"the baseline's gap {before['gap']:.4f} is within {dcfg['none_factor']} x the noise "
+                       f"floor {floor:.4f}")
+    if best["score"] >= fitres["baseline"]["score"]:
+        reasons.append(f"no candidate lowers the {fitres['criterion']} of the baseline")
+    if best_eval["gap"] >= before["gap"]:
+        reasons.append(f"the DEM run of the best candidate ({best['name']}) does not shrink the gap "
+                       f"({best_eval['gap']:.4f} >= {before['gap']:.4f})")
+    named = "none" if reasons else best["name"]
+    after = before if named == "none" else best_eval
+    fixed, remaining = [], []
+    for f in F.FEATURES:
+        b, a = before["feature_gaps"][f], after["feature_gaps"][f]
+        if named != "none" and a < 0.5 * b:
+            fixed.append(f)
+        if a > dcfg["feature_tolerance"]:
+            remaining.append(f)
+    verified = {"baseline": before["gap"], best["name"]: best_eval["gap"]}
+    if runner_eval is not None:
+        verified[runner["name"]] = runner_eval["gap"]
+    ranking = []
+    for c in fitres["candidates"]:
+        ranking.append({k: c[k] for k in ("name", "gap", "score", "n_params", "parameters", "cv_gap",
+                                          "delta_score_vs_baseline", "at_bound")}
+                       | {"gap_dem": verified.get(c["name"])})
+    return {
+        "named_effect": named,
+        "parameters": {} if named == "none" else best["parameters"],
+        "gap_before": before["gap"],
+        "gap_after": after["gap"],
+        "gap_reduction": 1.0 - after["gap"] / before["gap"] if before["gap"] > 0 else 0.0,
+        "none_reasons": reasons,
+        "best_candidate": best["name"],
+        "best_candidate_gap_dem": best_eval["gap"],
+        "runner_up": None if runner is None else {
+            "name": runner["name"], "score": runner["score"], "gap": runner["gap"],
+            "gap_dem": verified.get(runner["name"]),
+            "margin": runner["score"] - best["score"]},
+        "criterion": fitres["criterion"],
+        "criterion_note": fitres["criterion_note"],
+        "noise": fitres["noise"],
+        "baseline": {"parameters": fitres["baseline"]["parameters"], "gap": fitres["baseline"]["gap"],
+                     "score": fitres["baseline"]["score"], "cv_gap": fitres["baseline"]["cv_gap"],
+                     "at_bound": fitres["baseline"]["at_bound"]},
+        "ranking": ranking,
+        "features_measured": meas_feat.reset_index().to_dict(orient="records"),
+        "features_before": before["features"],
+        "features_after": after["features"],
+        "feature_gaps_before": before["feature_gaps"],
+        "feature_gaps_after": after["feature_gaps"],
+        "channel_gaps_before": before["channels"],
+        "channel_gaps_after": after["channels"],
+        "features_fixed": fixed,
+        "features_remaining": remaining,
+        "feature_tolerance": dcfg["feature_tolerance"],
+        "none_factor": dcfg["none_factor"],
+        "tests": tests,
+        "grid_top_strain": prob.top,
+    }
+
+
+# ------------------------------------------------------------- all in one go
+def run_all(measured_path, dcfg: dict, out_dir, model: DemModel | None = None,
+            workers: int | None = None) -> dict:
+    """Every step in one process (the rules do the same, one step a job)."""
+    from . import report as R
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    workers = int(workers or dcfg["workers"])
+    meas, tests = load_measured(measured_path, dcfg)
+    model = model or DemModel(dcfg["preset"], dcfg["cache_root"])
+    groups = design(dcfg, tests.values())
+    jobs = [j for g in groups.values() for j in g]
+    runs = runs_table(jobs, model.run_many(jobs, workers))
+    fitres = fit(meas, tests, runs, dcfg)
+    vjobs = verify_jobs(fitres, dcfg)
+    verify = runs_table(vjobs, model.run_many(vjobs, workers))
+    rep = verdict(meas, tests, runs, fitres, verify, dcfg)
+    rep["measured"] = str(measured_path)
+    R.write_report(rep, meas, verify, out)
+    return rep

@@ -1,0 +1,297 @@
+"""From settings to a preparation plan: PSD draw, chamber, generation lattice, timestep.
+
+Everything a deck needs is derived here, in Python, before LIGGGHTS starts, and
+every bad setting raises :class:`burrow.config.ConfigError` naming it.
+
+Geometry (z up, chamber axis = z axis, bottom at z = 0):
+
+* solid volume Vs = sum of the drawn particle volumes; expected bed volume
+  Vs / (1 - porosity); when ``chamber_diameter_m`` is null, D follows from
+  bed height = ``bed_height_to_diameter`` x D.
+* generation: a simple cubic lattice of spacing a inside the cylinder, centres at
+  least r_max from every wall; a is chosen so that the particles at FULL radius
+  would fill the lattice region at ``expansion_porosity``; the N particles take N
+  lattice sites at random (seeded) and start at radius s0 x final with s0 x d_max
+  = 0.95 a, so nothing overlaps at the start.
+* chamber height: given, or the larger of the generation height and 1.15 x the
+  expected bed height + headroom (headroom defaults to the longest penetrator +
+  d_max), so that a penetrator with its tip at the surface fits under the lid.
+
+Timestep: dt = contact.timestep_fraction x sqrt(m_min / kn_max), m_min the mass of
+the smallest drawn particle (density x density_scaling) and kn_max = pi r_max E*
+the stiffest contact of the pfc/linear deformability law (a wall contact of the
+largest particle: rbar = L = r_max; particle pairs give at most pi r_max E*/2).
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from burrow import psd as psdmod
+from burrow.config import ConfigError
+
+#: Shell diameters of the paper's cases (SPEC §1), used only when the
+#: configuration has no ``cases`` yet.
+FALLBACK_SHELL_DIAMETER_M = 0.029
+FALLBACK_PENETRATOR_LENGTH_M = 0.150 + 0.02165
+
+
+class ChamberWarning(UserWarning):
+    """The chamber is narrower than the recommended number of shell diameters."""
+
+
+def penetrator_size(cfg: dict) -> tuple[float, float, str]:
+    """(largest shell diameter, longest shell+cone length) in m from ``cfg['cases']``."""
+    cases = cfg.get("cases")
+    items = []
+    if isinstance(cases, dict):
+        items = list(cases.values())
+    elif isinstance(cases, list):
+        items = cases
+    ws, ls = [], []
+    for c in items:
+        if not isinstance(c, dict):
+            continue
+        w = [c.get(k) for k in ("w1_mm", "w2_mm", "w3_mm") if isinstance(c.get(k), (int, float))]
+        if w:
+            ws.append(max(w) * 1e-3)
+        if isinstance(c.get("ls_mm"), (int, float)):
+            ls.append((c["ls_mm"] + (c.get("lc_mm") or 0.0)) * 1e-3)
+    if ws:
+        return max(ws), (max(ls) if ls else FALLBACK_PENETRATOR_LENGTH_M), "config cases"
+    return FALLBACK_SHELL_DIAMETER_M, FALLBACK_PENETRATOR_LENGTH_M, "SPEC fallback (no cases in config)"
+
+
+def contact_parameters(cfg: dict) -> dict:
+    c = cfg["contact"]
+    ratio = float(c["stiffness_ratio"])
+    kratio = 1.0 / ratio if c.get("stiffness_ratio_reading", "ks_over_kn") == "ks_over_kn" else ratio
+    return {
+        "effective_modulus_Pa": float(c["effective_modulus_Pa"]),
+        "kratio_kn_over_ks": kratio,
+        "friction_deg": float(c["friction_deg"]),
+        "friction": math.tan(math.radians(c["friction_deg"])),
+        "wall_friction_deg": float(c["wall_friction_deg"]),
+        "wall_friction": math.tan(math.radians(c["wall_friction_deg"])),
+        "rolling_friction": float(c["rolling_friction"]),
+        "normal_damping_ratio": float(c.get("normal_damping_ratio", 0.0)),
+        "shear_damping_ratio": float(c.get("shear_damping_ratio", 0.0)),
+        "density_kg_m3": float(c["density_kg_m3"]),
+        "timestep_fraction": float(c["timestep_fraction"]),
+    }
+
+
+@dataclass
+class Plan:
+    scale: str
+    settings: dict
+    contact: dict
+    psd: psdmod.Psd
+    diameters_m: np.ndarray
+    chamber_radius_m: float
+    chamber_height_m: float
+    bed_height_expected_m: float
+    lattice_spacing_m: float
+    initial_radius_factor: float
+    sites: np.ndarray  # (N, 3) particle centres at generation
+    generation_height_m: float
+    timestep_s: float
+    density_kg_m3: float  # scaled
+    gravity_deck_m_s2: float
+    skin_m: float
+    shell_diameter_m: float
+    penetrator_length_m: float
+    penetrator_source: str
+    warnings: list = field(default_factory=list)
+
+    @property
+    def n(self) -> int:
+        return int(self.diameters_m.size)
+
+    @property
+    def r_min(self) -> float:
+        return float(self.diameters_m.min() / 2)
+
+    @property
+    def r_max(self) -> float:
+        return float(self.diameters_m.max() / 2)
+
+    @property
+    def d50_m(self) -> float:
+        return psdmod.d50(self.psd) * 1e-3
+
+    def summary(self) -> dict:
+        return {
+            "particles": self.n,
+            "chamber_diameter_m": 2 * self.chamber_radius_m,
+            "chamber_height_m": self.chamber_height_m,
+            "bed_height_expected_m": self.bed_height_expected_m,
+            "generation_height_m": self.generation_height_m,
+            "d50_m": self.d50_m,
+            "r_min_m": self.r_min,
+            "r_max_m": self.r_max,
+            "timestep_s": self.timestep_s,
+            "chamber_shell_diameters": 2 * self.chamber_radius_m / self.shell_diameter_m,
+        }
+
+
+def _err(key: str, value, allowed: str) -> ConfigError:
+    return ConfigError(f"invalid setting sample.{key}: {value!r} (allowed: {allowed})")
+
+
+def geometry(cfg: dict, solid_volume_m3: float, d_max_m: float) -> dict:
+    """Chamber and lattice from settings (shared by the config check and :func:`make_plan`)."""
+    s = cfg["sample"]
+    n = int(s["particles"])
+    por = float(s["porosity"])
+    if not 0.3 < por < 0.6:
+        raise _err("porosity", por, "range (0.3, 0.6)")
+    if not s["psd_scale_factor"] > 0:
+        raise _err("psd_scale_factor", s["psd_scale_factor"], "> 0")
+    n_gen = float(s["expansion_porosity"])
+    if not n_gen > por:
+        raise _err("expansion_porosity", n_gen, f"above sample.porosity = {por}")
+    w_shell, l_pen, _ = penetrator_size(cfg)
+    v_bed = solid_volume_m3 / (1.0 - por)
+    if s.get("chamber_diameter_m") is None:
+        k = float(s["bed_height_to_diameter"])
+        D = (4.0 * v_bed / (math.pi * k)) ** (1.0 / 3.0)
+    else:
+        D = float(s["chamber_diameter_m"])
+    if not D > w_shell:
+        raise _err("chamber_diameter_m", D, f"> the largest shell diameter {w_shell} m")
+    R = D / 2.0
+    r_max = d_max_m / 2.0
+    h_bed = v_bed / (math.pi * R * R)
+    # generation lattice: spacing a such that the full-size particles would fill the
+    # chamber up to the lattice's top at expansion_porosity; sites a/2 from every
+    # wall, so the reduced particles (diameter <= 0.95 a) touch nothing at the start
+    # and the walls push the grown ones inwards during the expansion
+    a = (solid_volume_m3 / ((1.0 - n_gen) * n)) ** (1.0 / 3.0)
+    r_lat = R - 0.5 * a
+    if not R > d_max_m:
+        raise _err("chamber_diameter_m", D, f"> the largest particle diameter {d_max_m:.4g} m")
+    m = int(math.ceil(r_lat / a)) + 1
+    g = np.arange(-m, m + 1) * a
+    X, Y = np.meshgrid(g, g, indexing="ij")
+    inside = X**2 + Y**2 <= r_lat**2
+    per_layer = int(inside.sum())
+    if per_layer < 1:
+        raise _err("chamber_diameter_m", D, "wide enough for one lattice site per layer")
+    layers = int(math.ceil(n / per_layer))
+    h_gen = layers * a
+    if s.get("chamber_height_m") is None:
+        # the bed's surface ends up above the expected height (looser near the wall: bulk
+        # porosity ~0.05 above the core's), hence the 15 % and one d_max of margin, so a
+        # penetrator with its tip at the surface stays below the lid and inside the box
+        head = l_pen + d_max_m if s.get("headroom_m") is None else float(s["headroom_m"])
+        H = max(h_gen, 1.15 * h_bed + head)
+    else:
+        H = float(s["chamber_height_m"])
+        if H < l_pen:
+            raise _err("chamber_height_m", H, f">= the penetrator length {l_pen} m")
+        if h_bed > H:
+            raise _err("particles", n, f"fewer: {n} particles at porosity {por} need a bed {h_bed:.4g} m high, "
+                       f"more than sample.chamber_height_m = {H}")
+        if h_gen > H:
+            raise _err("particles", n, f"fewer: generation at sample.expansion_porosity = {n_gen} needs "
+                       f"{h_gen:.4g} m, more than sample.chamber_height_m = {H}")
+    return {"D": D, "R": R, "H": H, "h_bed": h_bed, "a": a, "h_gen": h_gen, "layers": layers,
+            "per_layer": per_layer, "lattice_xy": np.column_stack([X[inside], Y[inside]]),
+            "shell_diameter_m": w_shell, "penetrator_length_m": l_pen}
+
+
+def check_settings(cfg: dict) -> None:
+    """Cheap pre-flight check from the PSD's mean particle volume (no draw)."""
+    s = cfg["sample"]
+    if not s["psd_scale_factor"] > 0:
+        raise _err("psd_scale_factor", s["psd_scale_factor"], "> 0")
+    try:
+        p = psdmod.scaled(s["psd_scale_factor"], s["truncate_below_mm"])
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    vs = int(s["particles"]) * psdmod.mean_volume_m3(p)
+    geometry(cfg, vs, p.d_max_mm * 1e-3)
+
+
+def make_plan(cfg: dict) -> Plan:
+    s = cfg["sample"]
+    check_settings(cfg)
+    contact = contact_parameters(cfg)
+    p = psdmod.scaled(s["psd_scale_factor"], s["truncate_below_mm"])
+    rng = np.random.default_rng(int(s["seed"]))
+    n = int(s["particles"])
+    diam = psdmod.sample_diameters(p, n, rng)
+    vs = float(np.sum(np.pi / 6.0 * diam**3))
+    geo = geometry(cfg, vs, float(diam.max()))
+    R, a = geo["R"], geo["a"]
+    r_max = float(diam.max() / 2)
+    # lattice sites: layer by layer, then a seeded random choice of N sites
+    xy = geo["lattice_xy"]
+    z = 0.5 * a + a * np.arange(geo["layers"])
+    sites = np.column_stack([np.tile(xy, (len(z), 1)), np.repeat(z, len(xy))])
+    pick = np.sort(rng.choice(len(sites), size=n, replace=False))
+    sites = sites[pick]
+    # small seeded jitter so the lattice does not imprint a crystal on the bed
+    s0 = min(1.0, 0.95 * a / float(diam.max()))
+    jitter = 0.5 * (a - s0 * diam[:, None]) * (rng.random((n, 3)) * 2 - 1)
+    moved = sites + jitter
+    # a jitter that would put a particle through the cylinder wall is dropped
+    # (the lattice site itself keeps a/2 >= d0/2 from the wall)
+    out = np.hypot(moved[:, 0], moved[:, 1]) + 0.5 * s0 * diam > R
+    moved[out, :2] = sites[out, :2]
+    sites = moved
+    rho = contact["density_kg_m3"] * float(s["density_scaling"])
+    m_min = rho * math.pi / 6.0 * float(diam.min()) ** 3
+    kn_max = math.pi * r_max * contact["effective_modulus_Pa"]
+    dt = contact["timestep_fraction"] * math.sqrt(m_min / kn_max)
+    d50 = psdmod.d50(p) * 1e-3
+    warn = []
+    D = geo["D"]
+    nd = float(s["min_chamber_shell_diameters"])
+    if D < nd * geo["shell_diameter_m"]:
+        msg = (f"chamber diameter {D:.4g} m is under {nd:g} shell diameters "
+               f"({nd:g} x {geo['shell_diameter_m']:.4g} m): wall effects on the penetrator forces")
+        warn.append(msg)
+        warnings.warn(msg, ChamberWarning, stacklevel=2)
+    return Plan(
+        scale=cfg.get("scale", "quick"), settings=dict(s), contact=contact, psd=p, diameters_m=diam,
+        chamber_radius_m=R, chamber_height_m=geo["H"], bed_height_expected_m=geo["h_bed"],
+        lattice_spacing_m=a, initial_radius_factor=s0, sites=sites, generation_height_m=geo["h_gen"],
+        timestep_s=dt, density_kg_m3=rho, gravity_deck_m_s2=float(s["gravity_m_s2"]) / float(s["density_scaling"]),
+        skin_m=float(s["skin_d50"]) * d50, shell_diameter_m=geo["shell_diameter_m"],
+        penetrator_length_m=geo["penetrator_length_m"], penetrator_source=penetrator_size(cfg)[2], warnings=warn,
+    )
+
+
+def write_data_file(plan: Plan, path) -> None:
+    """LIGGGHTS data file (atom_style granular): id type diameter density x y z.
+
+    Two atom types (1 sand, 2 walls/penetrator) so that every later deck's
+    peratomtypepair properties are 2 x 2. Diameters are the REDUCED ones
+    (initial_radius_factor x final); the expansion deck grows them.
+    """
+    R, H = plan.chamber_radius_m, plan.chamber_height_m
+    pad = 0.01 * R  # the box encloses the chamber; walls are primitives at R, 0, H
+    lines = [
+        "LIGGGHTS data file: burrow sample generation (reduced radii)",
+        "",
+        f"{plan.n} atoms",
+        "2 atom types",
+        "",
+        f"{float(-R - pad)!r} {float(R + pad)!r} xlo xhi",
+        f"{float(-R - pad)!r} {float(R + pad)!r} ylo yhi",
+        f"{float(-pad)!r} {float(H + pad)!r} zlo zhi",
+        "",
+        "Atoms",
+        "",
+    ]
+    d0 = plan.diameters_m * plan.initial_radius_factor
+    for i, (d, (x, y, z)) in enumerate(zip(d0, plan.sites), start=1):
+        lines.append(f"{i} 1 {float(d)!r} {float(plan.density_kg_m3)!r} {float(x)!r} {float(y)!r} {float(z)!r}")
+    from burrow.liggghts import atomic_write_text
+
+    atomic_write_text(path, "\n".join(lines) + "\n")

@@ -1,0 +1,488 @@
+"""Prepare the bed: plan -> expand -> deposition-friction tuning -> equilibrate -> report.
+
+Usage (what ``snakemake --cores 2 sample`` runs)::
+
+    python -m sample_prep.prepare --out results/quick/sample [--config-file config/config.yaml]
+        [--set sample.particles=500 ...] [--scale quick]
+
+Stages (decks in ``liggghts_inputs/``):
+
+1. ``in.sample_expand.liggghts``: particles on a seeded lattice at reduced radius
+   in the closed cylinder (primitive walls), radii grown in ``expansion_stages``
+   geometric steps, friction 0, local damping, no gravity; cycled until the mean
+   contact force per particle is below ``expansion_force_ratio`` x mean weight.
+2. ``in.sample_deposit.liggghts``: gravity deposition with friction mu_dep and
+   local damping. The friction is TUNED to the target porosity: each trial
+   starts from the same expanded cloud; the core porosity rises with mu_dep, so
+   the search is a bracketing one (bisection, secant step once both sides are
+   known) over ``deposition_friction_range_deg``, at most ``tuning_trials``
+   trials, stopping within ``porosity_tolerance``; the trial closest to the
+   target is kept.
+3. ``in.sample_equilibrate.liggghts``: from the kept trial: friction set back to
+   contact.friction_deg (same fix ID), damping fix removed, cycled until the mean
+   unbalanced-force ratio is below ``equilibrium_force_ratio``; bed.restart,
+   bed.data, dumps.
+
+Times in the decks are physical times x sqrt(density_scaling): with density x s
+and gravity / s every acceleration is divided by s, so the same motion takes
+sqrt(s) longer.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from burrow import REPO
+from burrow import config as burrow_config
+from burrow import liggghts
+from burrow import psd as psdmod
+from sample_prep import measure
+from sample_prep.plan import Plan, make_plan, penetrator_size, write_data_file
+
+DECKS = REPO / "liggghts_inputs"
+DECK_EXPAND = DECKS / "in.sample_expand.liggghts"
+DECK_DEPOSIT = DECKS / "in.sample_deposit.liggghts"
+DECK_EQUILIBRATE = DECKS / "in.sample_equilibrate.liggghts"
+
+_LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+
+
+class Logger:
+    def __init__(self, path: Path | None):
+        self.fh = open(path, "a") if path else None
+
+    def __call__(self, msg: str) -> None:
+        line = f"[sample {time.strftime('%H:%M:%S')}] {msg}"
+        print(line, file=sys.stderr, flush=True)
+        if self.fh:
+            self.fh.write(line + "\n")
+            self.fh.flush()
+
+
+def _loop_stats(log: Path) -> tuple[float, int, float]:
+    """(seconds in run loops, timesteps, particle-steps) of one LIGGGHTS log."""
+    secs = steps = 0
+    psteps = 0.0
+    for m in _LOOP_RE.finditer(log.read_text(errors="replace")):
+        secs += float(m.group(1))
+        steps += int(m.group(3))
+        psteps += int(m.group(3)) * int(m.group(4))
+    return secs, steps, psteps
+
+
+def _common_vars(plan: Plan) -> dict:
+    c = plan.contact
+    return {
+        "R": float(plan.chamber_radius_m),
+        "H": float(plan.chamber_height_m),
+        "dt": float(plan.timestep_s),
+        "skin": float(plan.skin_m),
+        "E": c["effective_modulus_Pa"],
+        "kratio": c["kratio_kn_over_ks"],
+        "mur": c["rolling_friction"],
+    }
+
+
+def _time_scale(plan: Plan) -> float:
+    return math.sqrt(float(plan.settings["density_scaling"]))
+
+
+def run_expand(plan: Plan, rundir: Path, binary, ranks, log) -> Path:
+    s = plan.settings
+    rundir.mkdir(parents=True, exist_ok=True)
+    write_data_file(plan, rundir / "particles.data")
+    ns = int(s["expansion_stages"])
+    grow = (1.0 / plan.initial_radius_factor) ** (1.0 / ns)
+    m_mean = float(np.mean(plan.density_kg_m3 * np.pi / 6 * plan.diameters_m**3))
+    weight = m_mean * plan.gravity_deck_m_s2  # = physical weight
+    check = max(1, int(round(s["check_interval_s"] * _time_scale(plan) / plan.timestep_s)))
+    v = _common_vars(plan) | {
+        "alpha": float(s["damping_alpha"]),
+        "grow": float(grow),
+        "nstages": ns,
+        "stage_steps": int(s["expansion_stage_steps"]),
+        "check_steps": check,
+        "max_checks": 200,
+        "force_ratio": float(s["expansion_force_ratio"]),
+        "weight": float(weight),
+    }
+    log(f"expansion: {plan.n} particles, radius x{plan.initial_radius_factor:.3f} -> 1 in {ns} steps")
+    liggghts.run(DECK_EXPAND, rundir, v, binary=binary, ranks=ranks, echo=False)
+    text = (rundir / "log.liggghts").read_text(errors="replace")
+    m = re.search(r"EXPANSION_DONE fratio ([-+0-9.eE]+)", text)
+    log(f"expansion done: mean contact force per particle / weight = {m.group(1) if m else '?'}")
+    return rundir / "expand.restart"
+
+
+def run_deposit(plan: Plan, mu_deg: float, expand_restart: Path, rundir: Path, binary, ranks, log) -> dict:
+    s = plan.settings
+    ts = _time_scale(plan)
+    g = plan.gravity_deck_m_s2
+    alpha = float(s["damping_alpha"])
+    # shortest deposition: the cloud must have fallen (local damping leaves (1 - alpha) g
+    # to a freely falling particle), with a 50 % margin
+    h_fall = max(plan.generation_height_m - plan.bed_height_expected_m, plan.d50_m)
+    t_max = float(s["deposition_time_s"]) * ts
+    t_min = min(1.5 * math.sqrt(2 * h_fall / max((1 - alpha) * g, 1e-12)), 0.8 * t_max) if g > 0 else 0.0
+    v = _common_vars(plan) | {
+        "mu_dep": math.tan(math.radians(mu_deg)),
+        "alpha": alpha,
+        "g": float(g),
+        "t_min": float(t_min),
+        "t_max": t_max,
+        "t_check": float(s["check_interval_s"]) * ts,
+        "ratio_stop": float(s["deposition_force_ratio"]),
+    }
+    liggghts.run(DECK_DEPOSIT, rundir, v, binary=binary, ranks=ranks, echo=False,
+                 extra_files={"expand.restart": expand_restart})
+    atoms, _ = measure.read_dump(rundir / "deposit.dump")
+    por = measure.porosities(atoms, plan.chamber_radius_m, plan.d50_m, float(s["core_margin_d50"]))
+    text = (rundir / "log.liggghts").read_text(errors="replace")
+    m = re.search(r"DEPOSITION_DONE t ([-+0-9.eE]+) ratio ([-+0-9.eE]+)", text)
+    res = {
+        "friction_deg": float(mu_deg),
+        "porosity_core": por["porosity_core"],
+        "porosity_bulk": por["porosity_bulk"],
+        "surface_z_m": por["surface_z_m"],
+        "time_s": float(m.group(1)) if m else None,
+        "ratio_damped": float(m.group(2)) if m else None,
+        "restart": str(rundir / "deposit.restart"),
+    }
+    log(f"deposition trial at {mu_deg:.3f} deg: porosity core {res['porosity_core']:.4f} "
+        f"bulk {res['porosity_bulk']:.4f} after {res['time_s']} s")
+    return res
+
+
+def tune_friction(plan: Plan, expand_restart: Path, workdir: Path, binary, ranks, log) -> tuple[dict, list]:
+    """Bracketing search for the deposition friction that gives the target core porosity."""
+    s = plan.settings
+    target = float(s["porosity"])
+    tol = float(s["porosity_tolerance"])
+    if s.get("deposition_friction_deg") is not None:
+        r = run_deposit(plan, float(s["deposition_friction_deg"]), expand_restart, workdir / "deposit_fixed",
+                        binary, ranks, log)
+        return r, [r]
+    lo, hi = map(float, s["deposition_friction_range_deg"])
+    if not lo < hi:
+        raise burrow_config.ConfigError(
+            f"invalid setting sample.deposition_friction_range_deg: {[lo, hi]} (allowed: increasing pair)")
+    trials: list[dict] = []
+    below = above = None  # (friction, porosity) with porosity below / above target
+    first = s.get("deposition_friction_first_deg")
+    mu = 0.5 * (lo + hi) if first is None else float(np.clip(first, lo, hi))
+    for k in range(int(s["tuning_trials"])):
+        r = run_deposit(plan, mu, expand_restart, workdir / f"deposit_{k:02d}", binary, ranks, log)
+        trials.append(r)
+        n = r["porosity_core"]
+        if abs(n - target) <= tol:
+            break
+        if n < target:
+            below = (mu, n)
+            lo = mu
+        else:
+            above = (mu, n)
+            hi = mu
+        if below and above and above[1] > below[1]:
+            # secant (regula falsi) between the bracketing trials, kept inside the bracket
+            x = below[0] + (target - below[1]) * (above[0] - below[0]) / (above[1] - below[1])
+            span = hi - lo
+            mu = float(np.clip(x, lo + 0.1 * span, hi - 0.1 * span))
+        else:
+            mu = 0.5 * (lo + hi)
+    best = min(trials, key=lambda t: abs(t["porosity_core"] - target))
+    log(f"deposition friction chosen: {best['friction_deg']:.3f} deg (core porosity {best['porosity_core']:.4f}, "
+        f"target {target} +- {tol}, {len(trials)} trials)")
+    return best, trials
+
+
+def run_equilibrate(plan: Plan, best: dict, rundir: Path, binary, ranks, log) -> None:
+    s = plan.settings
+    ts = _time_scale(plan)
+    c = plan.contact
+    v = _common_vars(plan) | {
+        "mu_dep": math.tan(math.radians(best["friction_deg"])),
+        "mu": c["friction"],
+        "mu_w": c["wall_friction"],
+        "alpha": float(s["damping_alpha"]),
+        "g": float(plan.gravity_deck_m_s2),
+        "t_handover": float(s["check_interval_s"]) * ts,
+        "t_settle": float(s["settle_time_s"]) * ts,
+        "settle_stop": float(s["settle_force_ratio"]),
+        "t_max": float(s["equilibrium_time_s"]) * ts,
+        "t_check": float(s["check_interval_s"]) * ts,
+        # the deck's mean contact force is the branch-length weighted normal force (from
+        # the pair virial), larger than the plain mean |F_c| of the report: it stops at
+        # 3/4 of the threshold so that the reported ratio is below the threshold
+        "ratio_stop": 0.75 * float(s["equilibrium_force_ratio"]),
+    }
+    log(f"equilibrium: friction back to {c['friction_deg']} deg, damping removed")
+    liggghts.run(DECK_EQUILIBRATE, rundir, v, binary=binary, ranks=ranks, echo=False,
+                 extra_files={"deposit.restart": best["restart"]})
+
+
+def final_state(log_path: Path) -> dict:
+    """What the equilibrate deck left defined at the end: friction values and damping fixes.
+
+    Read from the commands LIGGGHTS echoed into its log (the log has every
+    command after variable substitution), so it reflects what actually ran.
+    """
+    friction = None
+    damping = set()
+    for line in log_path.read_text(errors="replace").splitlines():
+        t = line.split()
+        if len(t) >= 4 and t[0] == "fix" and t[3] == "damping/local":
+            damping.add(t[1])
+        elif len(t) >= 2 and t[0] == "unfix":
+            damping.discard(t[1])
+        elif len(t) >= 9 and t[0] == "fix" and t[3] == "property/global" and t[4] == "coefficientFriction":
+            try:
+                friction = [float(x) for x in t[7:11]]
+            except ValueError:
+                pass
+    return {"final_friction_matrix": friction, "damping_fixes_left": sorted(damping)}
+
+
+def psd_figure(plan: Plan, diameters_m: np.ndarray, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    full = psdmod.Psd.ottawa_f65()
+    f = plan.psd.scale_factor
+    d = np.sort(diameters_m) * 1e3
+    cm = np.cumsum(d**3) / np.sum(d**3)
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ax.plot(full.diam_mm * f, full.frac * 100, "o--", color="0.6", label=f"Ottawa F65 x {f:g} (untruncated)")
+    ax.plot(plan.psd.diam_mm, plan.psd.frac * 100, "s-", color="k", label="target (truncated, renormalised)")
+    ax.step(d, cm * 100, where="post", color="tab:red", label=f"achieved ({d.size} particles)")
+    ax.set_xscale("log")
+    ax.set_xlabel("particle diameter (mm)")
+    ax.set_ylabel("percent finer by mass (%)")
+    ax.set_title(f"PSD of the bed ({plan.scale}): D50 {psdmod.d50(plan.psd):.2f} mm")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    tmp = path.with_name(path.stem + ".part" + path.suffix)
+    fig.savefig(tmp, dpi=130)
+    plt.close(fig)
+    tmp.replace(path)
+
+
+def fingerprint(cfg: dict) -> str:
+    """Hash of everything the bed depends on: the sample/contact settings, decks and code."""
+    import hashlib
+
+    h = hashlib.sha256()
+    h.update(json.dumps({k: cfg.get(k) for k in ("sample", "contact")}, sort_keys=True, default=str).encode())
+    h.update(json.dumps(penetrator_size(cfg)).encode())
+    for f in (DECK_EXPAND, DECK_DEPOSIT, DECK_EQUILIBRATE, REPO / "sample_prep" / "prepare.py",
+              REPO / "sample_prep" / "plan.py", REPO / "sample_prep" / "measure.py", REPO / "burrow" / "psd.py"):
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_path: str | Path | None = None) -> dict:
+    """Prepare the bed described by ``cfg['sample']`` into ``outdir``; return the report."""
+    t0 = time.time()
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    log = Logger(Path(log_path) if log_path else None)
+    plan = make_plan(cfg)  # raises ConfigError on bad settings, before LIGGGHTS
+    for w in plan.warnings:
+        log("WARNING: " + w)
+    summ = plan.summary()
+    log("plan: " + ", ".join(f"{k} {v:.5g}" for k, v in summ.items()))
+    binary = binary or cfg.get("engine", {}).get("binary")
+    liggghts.engine_path(binary)  # fail early if the engine is missing
+    work = out / "work"
+    if work.exists():
+        shutil.rmtree(work)
+    expand_restart = run_expand(plan, work / "expand", binary, ranks, log)
+    best, trials = tune_friction(plan, expand_restart, work, binary, ranks, log)
+    eq_dir = work / "equilibrate"
+    run_equilibrate(plan, best, eq_dir, binary, ranks, log)
+
+    # ---- measurements of the final bed
+    s = plan.settings
+    atoms, _ = measure.read_dump(eq_dir / "bed.dump")
+    local, _ = measure.read_dump(eq_dir / "contacts.dump")
+    por = measure.porosities(atoms, plan.chamber_radius_m, plan.d50_m, float(s["core_margin_d50"]))
+    cr = por["core_region"]
+    rho_xy = np.hypot(atoms["x"], atoms["y"])
+    core = (rho_xy < cr["radius_m"]) & (atoms["z"] > cr["z_min_m"]) & (atoms["z"] < cr["z_max_m"])
+    con, _ = measure.contacts(local, atoms, core)
+    ubf = measure.unbalanced_force_ratio(atoms, con["mean_contact_force_N"])
+    ke = measure.kinetic_energy(atoms, plan.density_kg_m3)
+    diam = 2 * atoms["radius"]
+    ks_mass = psdmod.ks_distance(plan.psd, diam, by="mass")
+    ks_num = psdmod.ks_distance(plan.psd, diam, by="number")
+    state = final_state(eq_dir / "log.liggghts")
+    thermo = liggghts.read_thermo(eq_dir / "log.liggghts")
+    eq_text = (eq_dir / "log.liggghts").read_text(errors="replace")
+    m = re.search(r"EQUILIBRIUM_DONE t ([-+0-9.eE]+) ratio ([-+0-9.eE]+)", eq_text)
+
+    secs = steps_total = 0.0
+    psteps = 0.0
+    for lg in sorted(work.rglob("log.liggghts")):
+        a, b, c = _loop_stats(lg)
+        secs += a
+        steps_total += b
+        psteps += c
+
+    # ---- hand-on files (written .part then renamed by the copy)
+    for name in ("bed.restart", "bed.data", "bed.dump", "contacts.dump"):
+        tmp = out / (name + ".part")
+        shutil.copyfile(eq_dir / name, tmp)
+        tmp.replace(out / name)
+    psd_figure(plan, diam, out / "psd.png")
+
+    c = plan.contact
+    wall = time.time() - t0
+    report = {
+        "scale": plan.scale,
+        "particles": int(atoms["id"].size),
+        "seed": int(s["seed"]),
+        # -- porosity and structure
+        "porosity_target": float(s["porosity"]),
+        "porosity_core": por["porosity_core"],
+        "porosity_bulk": por["porosity_bulk"],
+        "particles_in_core": por["particles_in_core"],
+        "core_radius_m": cr["radius_m"],
+        "core_z_min_m": cr["z_min_m"],
+        "core_z_max_m": cr["z_max_m"],
+        "core_margin_m": cr["margin_m"],
+        "coordination_number": con.get("coordination_number_core", con["coordination_number_bulk"]),
+        "coordination_number_bulk": con["coordination_number_bulk"],
+        "contacts": con["contacts"],
+        "rattler_fraction": con["rattler_fraction"],
+        "mean_contact_force_N": con["mean_contact_force_N"],
+        "unbalanced_force_ratio": ubf,
+        "unbalanced_force_ratio_threshold": float(s["equilibrium_force_ratio"]),
+        "equilibrium_reached": bool(ubf < float(s["equilibrium_force_ratio"])),
+        "unbalanced_force_ratio_deck": float(m.group(2)) if m else None,
+        "kinetic_energy_J": ke,
+        "kinetic_energy_thermo_J": thermo[-1].get("KinEng") if thermo else None,
+        "rotational_energy_J": thermo[-1].get("erot") if thermo else None,
+        # -- PSD
+        "psd_scale_factor": float(s["psd_scale_factor"]),
+        "truncate_below_mm_unscaled": float(plan.psd.truncate_below_mm),
+        "psd_ks_distance": ks_mass,
+        "psd_ks_distance_number": ks_num,
+        "psd_target": plan.psd.to_dict(),
+        "d50_m": plan.d50_m,
+        "d50_achieved_m": float(np.sort(diam)[np.searchsorted(np.cumsum(np.sort(diam) ** 3) / np.sum(diam**3), 0.5)]),
+        "cu": psdmod.cu(plan.psd),
+        "r_min_m": float(atoms["radius"].min()),
+        "r_max_m": float(atoms["radius"].max()),
+        # -- what the study decks need around bed.restart
+        "n_types": 2,
+        "atom_types": {"sand": 1, "walls_and_penetrator": 2},
+        "timestep_s": plan.timestep_s,
+        "timestep_rule": "contact.timestep_fraction * sqrt(m_min / kn_max), m_min of the smallest particle "
+                         "(scaled density), kn_max = pi r_max E* (wall contact of the largest particle)",
+        "density_scaling": float(s["density_scaling"]),
+        "density_kg_m3": plan.density_kg_m3,
+        "gravity_m_s2": plan.gravity_deck_m_s2,
+        "gravity_physical_m_s2": float(s["gravity_m_s2"]),
+        "chamber_radius_m": plan.chamber_radius_m,
+        "chamber_diameter_m": 2 * plan.chamber_radius_m,
+        "chamber_height_m": plan.chamber_height_m,
+        "chamber_bottom_z_m": 0.0,
+        "chamber_walls": "primitive: fix wall_side ... zcylinder R 0 0, fix wall_floor ... zplane 0, "
+                         "fix wall_lid ... zplane chamber_height_m (type 2, model pfc/linear tangential history "
+                         "rolling_friction epsd2)",
+        "chamber_shell_diameters": plan.summary()["chamber_shell_diameters"],
+        "shell_diameter_m": plan.shell_diameter_m,
+        "shell_diameter_source": plan.penetrator_source,
+        "surface_z_m": por["surface_z_m"],
+        "surface_definition": "mean over 2xD50 square columns (inside R - d_max) of the highest particle top z + r",
+        "skin_m": plan.skin_m,
+        "box": "x, y in [-1.01 R, 1.01 R], z in [-0.01 R, H + 0.01 R], boundary f f f",
+        "box_m": {"xlo": -1.01 * plan.chamber_radius_m, "xhi": 1.01 * plan.chamber_radius_m,
+                  "ylo": -1.01 * plan.chamber_radius_m, "yhi": 1.01 * plan.chamber_radius_m,
+                  "zlo": -0.01 * plan.chamber_radius_m, "zhi": plan.chamber_height_m + 0.01 * plan.chamber_radius_m},
+        "wall_fix_ids": {"side": "wall_side", "floor": "wall_floor", "lid": "wall_lid"},
+        "effective_modulus_Pa": c["effective_modulus_Pa"],
+        "kratio_kn_over_ks": c["kratio_kn_over_ks"],
+        "friction_deg": c["friction_deg"],
+        "friction": c["friction"],
+        "wall_friction_deg": c["wall_friction_deg"],
+        "wall_friction": c["wall_friction"],
+        "rolling_friction": c["rolling_friction"],
+        "normal_damping_ratio": c["normal_damping_ratio"],
+        "shear_damping_ratio": c["shear_damping_ratio"],
+        "pair_style": "gran model pfc/linear tangential history rolling_friction epsd2",
+        # -- preparation history
+        "deposition_friction_deg": best["friction_deg"],
+        "deposition_trials": [{k: t[k] for k in ("friction_deg", "porosity_core", "porosity_bulk", "time_s")}
+                              for t in trials],
+        "damping_alpha": float(s["damping_alpha"]),
+        "final_friction_matrix": state["final_friction_matrix"],
+        "damping_fixes_left": state["damping_fixes_left"],
+        "equilibrium_time_s": float(m.group(1)) if m else None,
+        "warnings": plan.warnings,
+        # -- cost
+        "wall_time_s": wall,
+        "liggghts_loop_time_s": secs,
+        "timesteps_total": int(steps_total),
+        "particle_steps": psteps,
+        "particle_steps_per_s": psteps / secs if secs > 0 else None,
+        "mpi_ranks": ranks,
+        "fingerprint": fingerprint(cfg),
+    }
+    liggghts.atomic_write_text(out / "sample_report.json", json.dumps(report, indent=1) + "\n")
+    log(f"bed ready in {wall:.1f} s: porosity core {report['porosity_core']:.4f} bulk {report['porosity_bulk']:.4f}, "
+        f"Z {report['coordination_number']:.2f}, unbalanced ratio {ubf:.3g}, "
+        f"{report['particle_steps_per_s'] or 0:.3g} particle-steps/s")
+    return report
+
+
+def _parse_set(items: list[str]) -> dict:
+    import yaml
+
+    over: dict = {}
+    for it in items or []:
+        key, _, val = it.partition("=")
+        d = over
+        parts = key.split(".")
+        for p in parts[:-1]:
+            d = d.setdefault(p, {})
+        d[parts[-1]] = yaml.safe_load(val)
+    return over
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--config-file", default=str(burrow_config.DEFAULT_CONFIG))
+    ap.add_argument("--scale", default=None)
+    ap.add_argument("--set", action="append", default=[], help="override, e.g. sample.particles=500")
+    ap.add_argument("--ranks", type=int, default=1)
+    ap.add_argument("--log", default=None)
+    a = ap.parse_args(argv)
+    import yaml
+
+    raw = yaml.safe_load(Path(a.config_file).read_text())
+    scale = a.scale or raw.get("scale", "quick")
+    # --set values go into the preset of the chosen scale, so they win over it
+    over = {"scale": scale, "scales": {scale: _parse_set(a.set)}}
+    try:
+        cfg = burrow_config.load(a.config_file, over)
+        prepare(cfg, a.out, ranks=a.ranks, log_path=a.log)
+    except burrow_config.ConfigError as e:
+        print(f"Configuration error (nothing was run):\n{e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

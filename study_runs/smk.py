@@ -1,0 +1,32 @@
+"""Path helpers of the study-run rules (rules/penetration.smk, rules/opening.smk)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+# files every stage run leaves in its folder (forces.csv is written last)
+STAGE_FILES = ("forces.csv", "final.restart", "particles_end.dump", "contacts_end.dump",
+               "wall_contacts_end.dump", "shell_end.stl", "foot_end.stl", "stage_report.json")
+# the settings a study run reads (a change of another stage's settings does not rerun it)
+CFG_KEYS = ("scale", "engine", "contact", "cases", "study", "penetration", "burial", "opening", "uplift", "output")
+
+
+def outputs(results: str, stage: str) -> dict:
+    """Named outputs of a stage rule ({case} left as a wildcard)."""
+    d = f"{results}/{{case}}/{stage}"
+    return {name.replace(".", "_"): f"{d}/{name}" for name in STAGE_FILES}
+
+
+def inputs(results: str, engine: str) -> dict:
+    """Inputs every stage rule has: engine, sample report, meshes, the driver's code."""
+    return {
+        "engine": engine,
+        "report": f"{results}/sample/sample_report.json",
+        "shell": "results/meshes/{case}_shell.stl",
+        "foot": "results/meshes/{case}_foot.stl",
+        "profile": "results/meshes/{case}_profile.csv",
+        "code": sorted(str(p) for p in Path(__file__).parent.glob("*.py")),
+    }
+
+
+def settings(cfg: dict) -> dict:
+    return {k: cfg[k] for k in CFG_KEYS}

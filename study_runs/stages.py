@@ -1,0 +1,395 @@
+"""Run one stage of the study (penetration, burial, opening, uplift) for one case.
+
+The driver derives the deck's `-var` values from the validated configuration
+and the sample report, runs the deck with `burrow.liggghts.run`, and writes
+`forces.csv`, `shell_end.stl`, `foot_end.stl` and `stage_report.json` into the
+run folder `results/{scale}/{case}/{stage}/`.
+
+Resume: the deck writes restart files every `output.restart_interval_s` into
+`restart/`; `restart/attempts.json` records a fingerprint of the deck and its
+variables (and the input files). A rerun with the same fingerprint resumes from
+the latest restart file, running only the remaining steps, and its force output
+(one file per attempt) is merged with the earlier attempts'; a rerun with a
+different fingerprint starts over. After a successful run the restart files are
+removed (final.restart hands the state on to the next stage).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import re
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from burrow import REPO
+from burrow import liggghts
+from burrow.config import ConfigError
+
+from . import forces as F
+from . import geometry as G
+
+STAGES = ("penetration", "burial", "opening", "uplift")
+PREVIOUS = {"opening": "burial", "uplift": "opening"}
+DECK_DIR = REPO / "liggghts_inputs"
+# run-control variables: they change from attempt to attempt, not the physics
+_CONTROL = ("resume", "resume_file", "part", "t_stop")
+
+
+def deck_path(stage: str) -> Path:
+    return DECK_DIR / f"in.{stage}.liggghts"
+
+
+def kratio(contact: dict) -> float:
+    """PFC kratio = kn/ks from the configured stiffness ratio and its reading."""
+    r = float(contact["stiffness_ratio"])
+    return 1.0 / r if contact["stiffness_ratio_reading"] == "ks_over_kn" else r
+
+
+def bed_density(cfg: dict, report: dict) -> float:
+    """Particle density in the bed's restart (the sample's density scaling included)."""
+    if "density_kg_m3" in report:
+        return float(report["density_kg_m3"])
+    return float(cfg["contact"]["density_kg_m3"]) * float(report.get("density_scaling", 1.0))
+
+
+def timestep(cfg: dict, report: dict) -> float:
+    """contact.timestep_fraction x sqrt(m_min / kn_max): kn_max = the stiffest
+    contact (the largest particle on a wall: kn = pi R E*), m_min = the smallest
+    particle's mass at the study's density (bed density x study.mass_scaling),
+    the sample's own rule."""
+    c = cfg["contact"]
+    rho = bed_density(cfg, report) * float(cfg["study"]["mass_scaling"])
+    r_min, r_max = float(report["r_min_m"]), float(report["r_max_m"])
+    m_min = 4.0 / 3.0 * math.pi * r_min ** 3 * rho
+    kn_max = math.pi * r_max * float(c["effective_modulus_Pa"])
+    return float(c["timestep_fraction"]) * math.sqrt(m_min / kn_max)
+
+
+def _whole(x: float, unit: float, what: str, setting: str) -> int:
+    n = x / unit
+    k = round(n)
+    if k < 1 or abs(n - k) > 1e-6 * max(1.0, k):
+        raise ConfigError(
+            f"invalid setting {setting}: {what} = {x:g} s must be a whole multiple (>= 1) of "
+            f"output.force_interval_s = {unit:g} s (allowed: k x {unit:g}, k = 1, 2, ...)"
+        )
+    return k
+
+
+@dataclass
+class Plan:
+    stage: str
+    case: str
+    rundir: Path
+    deck: Path
+    variables: dict
+    extra_files: dict
+    kin: F.Kinematics
+    meta: dict = field(default_factory=dict)
+    shell_stl: Path | None = None
+    foot_stl: Path | None = None
+
+
+def stage_dir(results: Path, case: str, stage: str) -> Path:
+    return Path(results) / case / stage
+
+
+def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
+         sample_dir: str | Path | None = None, mesh_dir: str | Path | None = None,
+         rundir: str | Path | None = None, no_particles: bool = False,
+         duration_s: float | None = None) -> Plan:
+    """Everything a stage run needs, derived from the configuration; checks the
+    settings against the bed (clear message, before any simulation starts)."""
+    if stage not in STAGES:
+        raise ConfigError(f"invalid stage {stage!r} (allowed: one of {', '.join(STAGES)})")
+    if case not in cfg.get("cases", {}):
+        raise ConfigError(f"invalid case {case!r} (allowed: one of {', '.join(sorted(cfg.get('cases', {})))})")
+    results = Path(results) if results else REPO / "results" / cfg["scale"]
+    sample_dir = Path(sample_dir) if sample_dir else results / "sample"
+    mesh_dir = Path(mesh_dir) if mesh_dir else REPO / "results" / "meshes"
+    rundir = Path(rundir) if rundir else stage_dir(results, case, stage)
+    report = json.loads((sample_dir / "sample_report.json").read_text())
+    shell_stl = mesh_dir / f"{case}_shell.stl"
+    foot_stl = mesh_dir / f"{case}_foot.stl"
+    profile = mesh_dir / f"{case}_profile.csv"
+    for p in (shell_stl, foot_stl, profile):
+        if not p.exists():
+            raise FileNotFoundError(f"{p} is missing: run 'snakemake meshes' first")
+
+    out = cfg["output"]
+    pen, bur, opn, upl = cfg["penetration"], cfg["burial"], cfg["opening"], cfg["uplift"]
+    t_out = float(out["force_interval_s"])
+    dt0 = timestep(cfg, report)
+    n_out = math.ceil(t_out / dt0 - 1e-9)
+    dt = t_out / n_out                      # whole number of steps per output interval
+    _whole(float(out["restart_interval_s"]), t_out, "the restart interval", "output.restart_interval_s")
+
+    c = cfg["contact"]
+    mass_scale = float(cfg["study"]["mass_scaling"])
+    surface = float(report["surface_z_m"])
+    floor = float(report.get("chamber_bottom_z_m", report.get("chamber_floor_z_m", 0.0)))
+    r_max = float(report["r_max_m"])
+    length = G.penetrator_length(profile)
+    w3 = G.bottom_diameter(profile)
+    depth_end = float(pen["speed_m_s"]) * float(pen["duration_s"]) - float(pen["start_height_m"])
+    tip_depth = depth_end if bur["tip_depth_m"] is None else float(bur["tip_depth_m"])
+    if surface - tip_depth - floor < 4 * r_max:
+        raise ConfigError(
+            f"invalid setting {'burial.tip_depth_m' if bur['tip_depth_m'] is not None else 'penetration.duration_s'}: "
+            f"the tip would reach {tip_depth:.4g} m below the surface, but the bed is only "
+            f"{surface - floor:.4g} m deep (allowed: depth <= {surface - floor - 4 * r_max:.4g} m, "
+            f"4 largest radii above the floor)"
+        )
+    if float(out["restart_interval_s"]) <= 0:
+        raise ConfigError("invalid setting output.restart_interval_s: must be > 0")
+
+    if bur["method"] == "push" and bur["tip_depth_m"] is not None and abs(tip_depth - depth_end) > 1e-9:
+        raise ConfigError(
+            f"invalid setting burial.tip_depth_m: {tip_depth:g} m differs from the depth where Set 1 "
+            f"ends ({depth_end:g} m), which burial.method push reuses (allowed: null, {depth_end:g}, "
+            f"or burial.method remove)")
+    z_tip_bur = surface - tip_depth
+    if stage in ("burial", "opening", "uplift") and bur["method"] == "push":
+        # where Set 1 really ended (its start clears the rough surface)
+        pen_report = rundir.parent / "penetration" / "stage_report.json"
+        if not pen_report.exists():
+            raise FileNotFoundError(f"{pen_report} is missing: burial.method push starts from Set 1, "
+                                    f"run the penetration stage first")
+        z_tip_bur = float(json.loads(pen_report.read_text())["tip_z_end_m"])
+        tip_depth = surface - z_tip_bur
+    variables: dict = {
+        "dt": dt, "gravity": float(report.get("gravity_m_s2", 9.81)) / mass_scale,
+        # particle density of the study (0 = as in the restart): applied once, from the bed
+        "rho_study": bed_density(cfg, report) * mass_scale if mass_scale != 1 else 0,
+        "emod": float(c["effective_modulus_Pa"]), "kratio": kratio(c),
+        "mu_pp": math.tan(math.radians(float(c["friction_deg"]))),
+        "mu_pw": math.tan(math.radians(float(c["wall_friction_deg"]))),
+        "mu_r": float(c["rolling_friction"]),
+        "damping": int(float(c.get("normal_damping_ratio", 0)) > 0 or float(c.get("shear_damping_ratio", 0)) > 0),
+        "beta_n": float(c.get("normal_damping_ratio", 0.0)), "beta_s": float(c.get("shear_damping_ratio", 0.0)),
+        "skin": float(report.get("skin_m", r_max)),
+        "chamber_radius": float(report["chamber_radius_m"]),
+        "chamber_floor": floor,
+        "chamber_lid": float(report["chamber_height_m"]),
+        "t_out": t_out, "t_restart": float(out["restart_interval_s"]),
+        "n_frames": int(out["frames"]), "thermo_every": float(out["thermo_interval_s"]),
+        "shell_stl": "shell.stl", "foot_stl": "foot.stl",
+    }
+    extra = {"shell.stl": shell_stl, "foot.stl": foot_stl}
+    margin = 4 * r_max + 0.01
+    if stage == "penetration":
+        z0 = surface + float(pen["start_height_m"])
+        dur = float(pen["duration_s"]) if duration_s is None else duration_s
+        lc = G.cone_length(profile)
+        alpha = math.atan2(0.5 * w3, lc)          # cone half-angle
+        variables.update(restart_in="bed.restart", z_tip0=z0, v_p=float(pen["speed_m_s"]), t_p=dur,
+                         cone_radius=0.5 * w3, sin_cone=math.sin(alpha), tan_cone=math.tan(alpha),
+                         box_top=z0 + 3 * r_max + length + margin, no_particles=int(no_particles))
+        extra["bed.restart"] = sample_dir / "bed.restart"
+        kin = F.Kinematics(stage, w3, speed_m_s=float(pen["speed_m_s"]),
+                           tip_depth0_m=-float(pen["start_height_m"]))
+        meta = {"tip_z0_m": z0, "duration_s": dur}
+    elif stage == "burial":
+        dur = float(bur["settle_s"]) + float(bur["relax_s"]) if duration_s is None else duration_s
+        lift = float(upl["speed_m_s"]) * float(upl["duration_s"])
+        wished = bur["method"] == "remove"
+        variables.update(restart_in="bed.restart" if wished else "previous.restart", wished=int(wished),
+                         z_tip0=z_tip_bur, t_settle=float(bur["settle_s"]),
+                         t_relax=dur - float(bur["settle_s"]), alpha=float(bur["damping_alpha"]),
+                         box_top=z_tip_bur + length + lift + margin, overlap_file="overlap.in")
+        if variables["t_relax"] < 0:
+            variables["t_settle"], variables["t_relax"] = dur, 0.0
+        if wished:
+            extra["bed.restart"] = sample_dir / "bed.restart"
+        else:
+            extra["previous.restart"] = rundir.parent / "penetration" / "final.restart"
+        kin = F.Kinematics(stage, w3)
+        meta = {"tip_z0_m": z_tip_bur, "tip_depth_m": tip_depth, "duration_s": dur, "method": bur["method"]}
+        _whole(variables["t_settle"], t_out, "burial.settle_s", "burial.settle_s")
+    else:
+        prev = rundir.parent / PREVIOUS[stage]   # the stage before, same case
+        extra["previous.restart"] = prev / "final.restart"
+        if stage == "opening":
+            dur = float(opn["duration_s"]) if duration_s is None else duration_s
+            variables.update(restart_in="previous.restart", v_open=float(opn["rate_m_s"]), t_open=dur)
+            kin = F.Kinematics(stage, w3, opening_rate_m_s=float(opn["rate_m_s"]))
+        else:
+            dur = float(upl["duration_s"]) if duration_s is None else duration_s
+            dr = float(opn["rate_m_s"]) * float(opn["duration_s"])
+            variables.update(restart_in="previous.restart", v_up=float(upl["speed_m_s"]), t_up=dur)
+            kin = F.Kinematics(stage, w3, speed_m_s=float(upl["speed_m_s"]), opened_dr_m=dr)
+        meta = {"tip_z0_m": z_tip_bur, "tip_depth_m": tip_depth, "duration_s": dur}
+    _whole(dur, t_out, f"the {stage} duration", f"{stage}.duration_s")
+    rho_eff = bed_density(cfg, report) * mass_scale
+    meta.update(mass_scaling=mass_scale, density_kg_m3=rho_eff,
+                inertial_pressure_Pa=rho_eff * max(float(pen["speed_m_s"]), float(upl["speed_m_s"]),
+                                                   float(opn["rate_m_s"])) ** 2)
+    meta.update(dt_s=dt, dt_rule_s=dt0, steps=round(dur / dt), steps_per_output=n_out,
+                w3_m=w3, surface_z_m=surface, penetrator_length_m=length)
+    return Plan(stage, case, rundir, deck_path(stage), variables, extra, kin, meta, shell_stl, foot_stl)
+
+
+# --------------------------------------------------------------------------- resume
+
+
+def _file_digest(p: Path) -> str:
+    h = hashlib.sha256()
+    with open(p, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def fingerprint(p: Plan) -> str:
+    h = hashlib.sha256()
+    h.update(p.deck.read_bytes())
+    h.update(json.dumps({k: v for k, v in p.variables.items() if k not in _CONTROL}, sort_keys=True,
+                        default=str).encode())
+    for name in sorted(p.extra_files):
+        h.update(name.encode())
+        h.update(_file_digest(Path(p.extra_files[name])).encode())
+    return h.hexdigest()
+
+
+_RESTART_RE = re.compile(r"\.(\d+)\.restart$")
+
+
+def latest_restart(rundir: Path, stage: str) -> tuple[int, Path] | None:
+    best = None
+    for f in (rundir / "restart").glob(f"{stage}.*.restart"):
+        m = _RESTART_RE.search(f.name)
+        if m and (best is None or int(m.group(1)) > best[0]):
+            best = (int(m.group(1)), f)
+    return best
+
+
+def _clean(rundir: Path) -> None:
+    for pat in ("forces_raw.*.txt", "wall_contacts.*.dump", "log.*.liggghts", "tip_start.txt"):
+        for f in rundir.glob(pat):
+            f.unlink()
+    for d in ("restart", "frames"):
+        if (rundir / d).exists():
+            shutil.rmtree(rundir / d)
+
+
+# --------------------------------------------------------------------------- run
+
+
+def run(cfg: dict, stage: str, case: str, *, ranks: int = 1, log: str | Path | None = None,
+        echo: bool = False, stop_at_s: float | None = None, **plan_kw) -> Path | None:
+    """Run (or resume) one stage; return the path of forces.csv.
+
+    stop_at_s (tests): stop the run at that stage time, as an interruption
+    would, leaving its restart files; forces.csv is not written and None is
+    returned. The next call resumes.
+    """
+    p = plan(cfg, stage, case, **plan_kw)
+    rundir = p.rundir
+    rundir.mkdir(parents=True, exist_ok=True)
+    for name, src in p.extra_files.items():
+        if not Path(src).exists():
+            raise FileNotFoundError(f"{src} is missing (input of the {stage} stage)")
+    if stage == "burial":
+        (rundir / "overlap.in").write_text(
+            G.overlap_variables(p.extra_files["shell.stl"].parent / f"{case}_profile.csv",
+                                p.variables["z_tip0"], float(cfg["burial"]["clearance_m"])))
+    fp = fingerprint(p)
+    state_file = rundir / "restart" / "attempts.json"
+    state = json.loads(state_file.read_text()) if state_file.exists() else None
+    last = latest_restart(rundir, stage)
+    if state and state.get("fingerprint") == fp and last is not None and last[0] < p.meta["steps"]:
+        part = len(state["attempts"])
+        start = last[0]
+        variables = dict(p.variables, resume=1, resume_file=str(last[1].relative_to(rundir)), part=part)
+    else:
+        _clean(rundir)
+        (rundir / "restart").mkdir(parents=True, exist_ok=True)
+        state = {"fingerprint": fp, "attempts": []}
+        part, start = 0, 0
+        variables = dict(p.variables, resume=0, part=0)
+    if stop_at_s is not None:
+        variables["t_stop"] = float(stop_at_s)
+    state["attempts"].append({"part": part, "start_step": start, "stop_at_s": stop_at_s})
+    liggghts.atomic_write_text(state_file, json.dumps(state, indent=1))
+
+    t0 = time.time()
+    liggghts.run(p.deck, rundir, variables, binary=cfg["engine"]["binary"], ranks=ranks,
+                 screen_log=log, echo=echo, extra_files=p.extra_files)
+    wall = time.time() - t0
+    if (rundir / "log.liggghts").exists():
+        shutil.copyfile(rundir / "log.liggghts", rundir / f"log.{part}.liggghts")
+    state["attempts"][-1]["wall_s"] = wall
+    liggghts.atomic_write_text(state_file, json.dumps(state, indent=1))
+    if stop_at_s is not None:
+        return None
+    return finish(cfg, p, state, wall)
+
+
+def finish(cfg: dict, p: Plan, state: dict, wall: float) -> Path:
+    rundir = p.rundir
+    raw_parts, dump_parts = [], []
+    for a in state["attempts"]:
+        raw_parts.append((a["start_step"], F.read_raw(rundir / f"forces_raw.{a['part']}.txt")))
+        dump_parts.append((a["start_step"], F.read_local_dump(rundir / f"wall_contacts.{a['part']}.dump")))
+    raw = F.merge_parts(raw_parts)
+    walls = F.merge_dumps(dump_parts)
+    shell_tri = G.read_stl(p.shell_stl)
+    foot_tri = G.read_stl(p.foot_stl)
+    # moved meshes at the end of the stage, from the prescribed motion (exact
+    # up to rounding: the movers add v dt every step)
+    T = p.meta["steps"] * float(p.variables["dt"])
+    if p.stage == "penetration":
+        start = rundir / "tip_start.txt"
+        z_start = float(start.read_text().split()[0]) if start.exists() else p.meta["tip_z0_m"]
+        p.meta["tip_z0_m"] = z_start
+        p.meta["tip_z_end_m"] = z_start - float(p.variables["v_p"]) * T
+        p.meta["tip_depth_end_m"] = p.meta["surface_z_m"] - p.meta["tip_z_end_m"]
+        p.kin.tip_depth0_m = p.meta["surface_z_m"] - z_start
+    z_tip0 = p.meta["tip_z0_m"]
+    if p.stage == "penetration":
+        dz = z_tip0 - float(p.variables["v_p"]) * T
+        shell_end, foot_end = G.translated(shell_tri, dz), G.translated(foot_tri, dz)
+    elif p.stage == "burial":
+        shell_end, foot_end = G.translated(shell_tri, z_tip0), G.translated(foot_tri, z_tip0)
+    elif p.stage == "opening":
+        shell_end = G.opened(G.translated(shell_tri, z_tip0), float(p.variables["v_open"]) * T)
+        foot_end = G.translated(foot_tri, z_tip0)
+    else:
+        shell_end = G.translated(G.opened(G.translated(shell_tri, z_tip0), p.kin.opened_dr_m),
+                                 float(p.variables["v_up"]) * T)
+        foot_end = G.translated(foot_tri, z_tip0)
+    cols, rows = F.forces_table(raw, walls, G.outward_normals(shell_tri), p.kin)
+    if rows.shape[0] == 0 or int(rows[-1, cols.index("step")]) != p.meta["steps"]:
+        raise liggghts.LiggghtsError(
+            f"{rundir}: the force output ends at step {int(rows[-1, cols.index('step')]) if rows.size else None}, "
+            f"expected {p.meta['steps']} (incomplete run?)")
+    G.write_stl(rundir / "shell_end.stl", shell_end, "shell")
+    G.write_stl(rundir / "foot_end.stl", foot_end, "foot")
+    report = dict(p.meta, stage=p.stage, case=p.case, wall_s_last_attempt=wall,
+                  wall_s_total=sum(a.get("wall_s", 0.0) for a in state["attempts"]),
+                  attempts=state["attempts"], variables=p.variables,
+                  sign_convention="vertical components positive upward (soil on penetrator); "
+                                  "F_exp positive when the soil pushes the shell inward")
+    deleted = _deleted_count(rundir / "log.liggghts") if p.stage == "burial" else None
+    if deleted is not None:
+        report["particles_removed"] = deleted
+    liggghts.atomic_write_text(rundir / "stage_report.json", json.dumps(report, indent=1, default=str))
+    # the restarts were only resume points; final.restart hands the state on
+    for f in (rundir / "restart").glob("*.restart"):
+        f.unlink()
+    out = rundir / "forces.csv"
+    liggghts.atomic_write_text(out, F.format_csv(cols, rows))
+    return out
+
+
+def _deleted_count(log: Path) -> int | None:
+    if not log.exists():
+        return None
+    m = re.findall(r"Deleted (\d+) atoms", log.read_text())
+    return int(m[-1]) if m else None

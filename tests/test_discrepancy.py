@@ -1,0 +1,212 @@
+"""The missing-effect workflow (discrepancy/): hidden effects found, the null case left alone.
+
+Fast unit tests first (no engine). The engine tests run the real triaxial DEM
+model at the quick preset: discrepancy.make_synthetic makes three datasets
+(rolling resistance hidden, a change of friction hidden, and the baseline
+itself), each with measurement noise; the workflow is then given each with the
+effect off. All three share one design of DEM runs (cached by parameters), so
+the module costs the design once (30 runs at 2 confining stresses), the 6
+synthetic runs and up to 12 verification runs: about 12 minutes on 2 cores
+(measured: see the closing report). Set BURROW_DISCREPANCY_CACHE to a folder to
+keep the DEM cache between sessions.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from burrow import REPO
+from burrow import config as burrow_config
+from burrow import measured as measured_io
+from discrepancy import features as F
+from discrepancy import library as L
+from discrepancy import make_synthetic as MS
+from discrepancy import workflow as W
+from discrepancy.surrogate import GridSurrogate, lagrange_weights
+
+#: parallel DEM runs (CI: 2 cores); BURROW_DISCREPANCY_WORKERS=1 on a shared machine
+WORKERS = int(os.environ.get("BURROW_DISCREPANCY_WORKERS", "2"))
+
+
+def dcfg_default() -> dict:
+    return copy.deepcopy(burrow_config.load()["discrepancy"])
+
+
+# ------------------------------------------------------------------ unit tests
+def test_noise_estimate_recovers_white_noise():
+    rng = np.random.default_rng(3)
+    x = np.linspace(0, 0.2, 201)
+    y = 300 * (1 - np.exp(-x / 0.02)) + 50 * x
+    for sd in (0.5, 3.0):
+        est = F.noise_sd(x, y + rng.normal(0, sd, len(x)))
+        # 201 points: the MAD-based estimate scatters by about 6 %; 20 % leaves room for the curvature bias
+        assert est == pytest.approx(sd, rel=0.2)
+    assert F.noise_sd(x, y) < 0.05  # a smooth curve has (almost) no noise
+
+
+def test_features_of_an_analytic_curve():
+    x = np.arange(0, 0.2001, 0.001)
+    q = 200 * np.minimum(x / 0.04, 1.0)              # linear to a plateau at 4 %
+    ev = np.where(x < 0.02, 0.1 * x, 0.002 - 0.3 * (x - 0.02))  # contraction, then dilation at slope 0.3
+    c = pd.DataFrame({"axial_strain": x, "deviator_kPa": q, "volumetric_strain": ev, "sigma3_kPa": 100.0})
+    f = F.curve_features(c, 0.2)
+    assert f["E50"] == pytest.approx(200 / 0.04, rel=0.01)     # secant = the linear slope
+    assert f["q_peak"] == pytest.approx(200, rel=1e-3)
+    assert f["dilatancy"] == pytest.approx(0.3, rel=0.02)
+    assert f["q_residual"] == pytest.approx(200, rel=1e-3)
+
+
+def test_lagrange_surrogate_is_exact_for_quadratics_and_fits_back():
+    u = np.array([-0.7, 0.0, 0.7])
+    t = np.array([0.0, 0.2, 0.7])
+    g = np.linspace(0, 1, 30)
+
+    def curve(a, b):
+        return np.concatenate([1 + a * g + 0.5 * b * g ** 2 - 0.3 * a * b, (a - b) * g])
+
+    vals = np.array([[curve(a, b) for b in t] for a in u])
+    sur = GridSurrogate(u, t, vals)
+    assert np.allclose(sur(0.3, 0.45), curve(0.3, 0.45))
+    assert lagrange_weights(t, 0.2) == pytest.approx([0, 1, 0])
+    uu, tt, rss = sur.fit(curve(-0.2, 0.5), np.ones(60))
+    assert (uu, tt) == (pytest.approx(-0.2, abs=1e-4), pytest.approx(0.5, abs=1e-4))
+    assert rss < 1e-12
+
+
+def test_every_effect_is_off_at_its_off_value():
+    base = L.baseline_params({"effective_modulus_Pa": 2e8, "kratio": 5.0, "friction_deg": 27, "void_ratio": 0.7})
+    assert base["rolling_friction"] == 0 and base["cohesion_energy_density_J_m3"] == 0
+    for name in ("rolling_resistance", "cohesion", "friction", "stiffness", "damping"):
+        eff = L.EFFECTS[name]
+        assert eff.params(base, eff.theta_off(base)) == base, name
+        assert eff.note and eff.parameter
+    coh = L.EFFECTS["cohesion"].params(base, 0.1)
+    assert coh["cohesion_energy_density_J_m3"] == pytest.approx(2e7)
+
+
+def test_design_shares_the_baseline_and_counts_runs():
+    d = dcfg_default()
+    groups = W.design(d, [100.0, 300.0])
+    n_e = len(d["free_levels"])
+    assert len(groups["baseline"]) == 2 * n_e
+    for name in d["candidates"]:
+        assert len(groups[name]) == 2 * len(d["effects"][name]["levels"])  # additive: at E* x 1 only
+        for j in groups[name]:
+            assert j["params"] != groups["baseline"][0]["params"]
+    assert {j["seed"] for j in groups["seeds"]} == set(d["noise_seeds"])
+
+
+@pytest.mark.parametrize("over,msg", [
+    ({"free_levels": [0.5, 2.0]}, "discrepancy.free_levels"),
+    ({"noise_seeds": [1]}, "discrepancy.noise_seeds"),
+    ({"effects": {"friction": {"levels": [-30]}}}, "discrepancy.effects.friction"),
+    ({"candidates": ["shape"]}, "discrepancy.candidates"),
+    ({"none_factor": 0.5}, "discrepancy.none_factor"),
+])
+def test_bad_settings_fail_with_the_setting_named(over, msg):
+    with pytest.raises(burrow_config.ConfigError, match=msg.replace(".", r"\.")):
+        burrow_config.load(overrides={"discrepancy": over})
+
+
+def test_bad_measured_data_fails_before_any_run(tmp_path):
+    f = tmp_path / "bad.csv"
+    pd.DataFrame({"test": ["a"] * 3, "sigma3_kPa": [100] * 3, "axial_strain": [0, 1, 2],
+                  "deviator_kPa": [0, 10, 20]}).to_csv(f, index=False)
+
+    def never(*a, **k):
+        raise AssertionError("a DEM run started on bad input")
+
+    with pytest.raises(measured_io.MeasuredDataError, match="volumetric_strain"):
+        W.run_all(f, dcfg_default(), tmp_path / "out", model=W.DemModel(simulate=never))
+
+
+# ---------------------------------------------------------------- engine tests
+@pytest.fixture(scope="module")
+def workspace(engine, tmp_path_factory):
+    cache = os.environ.get("BURROW_DISCREPANCY_CACHE") or str(tmp_path_factory.mktemp("dem_cache"))
+    d = dcfg_default()
+    d["cache_root"] = cache
+    d["verify_runner_up"] = False    # CI budget: the baseline and the winner are verified by DEM
+    root = tmp_path_factory.mktemp("discrepancy")
+    return {"dcfg": d, "root": root, "model": W.DemModel(d["preset"], cache), "reports": {}}
+
+
+def _report(ws, case):
+    if case not in ws["reports"]:
+        csv = MS.make_case(case, ws["dcfg"], ws["root"] / "data", model=ws["model"], workers=WORKERS)
+        truth = json.loads(csv.with_name(csv.stem + ".truth.json").read_text())
+        rep = W.run_all(csv, ws["dcfg"], ws["root"] / case, model=ws["model"], workers=WORKERS)
+        ws["reports"][case] = (rep, truth, csv)
+    return ws["reports"][case]
+
+
+# Tolerances of the recovered parameter: about the spread of fitted values
+# that the DEM's own seed-to-seed noise allows at 400 particles (the rolling
+# moment's effect on q saturates above mu_r ~ 0.3, so its tolerance is wide).
+TOLERANCE = {"rolling_resistance": 0.15, "friction": 4.0}
+
+
+@pytest.mark.engine
+@pytest.mark.timeout(1800)
+@pytest.mark.parametrize("case", ["rolling_resistance", "friction"])
+def test_hidden_effect_is_named_and_recovered(workspace, case):
+    rep, truth, _ = _report(workspace, case)
+    assert rep["named_effect"] == truth["hidden_effect"], json.dumps(rep["ranking"], indent=1)
+    got = rep["parameters"][truth["parameter"]]
+    assert abs(got - truth["theta"]) <= TOLERANCE[case], (got, truth["theta"])
+    assert rep["gap_after"] <= 0.3 * rep["gap_before"], (rep["gap_before"], rep["gap_after"])
+    ranked = [r["name"] for r in rep["ranking"]]
+    assert sorted(ranked) == sorted(workspace["dcfg"]["candidates"])
+    out = workspace["root"] / case
+    for f in ("report.json", "report.md", "curves.png", "features.png"):
+        assert (out / f).stat().st_size > 0
+    on_disk = json.loads((out / "report.json").read_text())
+    for key in ("named_effect", "parameters", "gap_before", "gap_after", "ranking", "criterion", "runner_up"):
+        assert key in on_disk
+    assert {"name", "gap", "score"} <= set(on_disk["ranking"][0])
+
+
+@pytest.mark.engine
+@pytest.mark.timeout(1800)
+def test_null_case_names_none(workspace):
+    rep, truth, _ = _report(workspace, "null")
+    assert truth["hidden_effect"] == "none"
+    assert rep["named_effect"] == "none", (rep["gap_before"], rep["noise"], rep["ranking"][0])
+    assert rep["parameters"] == {}
+    # the measurement noise the workflow reads from the data is the noise that was added
+    nz = rep["noise"]["measurement"]
+    assert nz["stress_ratio_sd"] == pytest.approx(MS.NOISE["deviator_over_sigma3"], rel=0.5)
+
+
+@pytest.mark.engine
+@pytest.mark.timeout(1800)
+def test_snakemake_interface(workspace, tmp_path):
+    """`snakemake --cores 2 discrepancy --config measured=PATH` gives the same verdict (cached runs)."""
+    rep, _, csv = _report(workspace, "null")
+    data = tmp_path / "synthetic_null_smk.csv"
+    shutil.copyfile(csv, data)
+    smk = [sys.executable, "-m", "snakemake", "--cores", str(WORKERS), "discrepancy", "--config",
+           f"measured={data}", f"discrepancy={{cache_root: {workspace['dcfg']['cache_root']}}}"]
+    dry = subprocess.run(smk + ["-n"], cwd=REPO, capture_output=True, text=True)
+    assert dry.returncode == 0, dry.stdout + dry.stderr
+    if "rule engine:" in dry.stdout:
+        pytest.skip("snakemake would rebuild the engine first")
+    out = REPO / "results" / "discrepancy" / data.stem
+    shutil.rmtree(out, ignore_errors=True)
+    r = subprocess.run(smk, cwd=REPO, capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    smk_rep = json.loads((out / "report.json").read_text())
+    assert smk_rep["named_effect"] == rep["named_effect"]
+    # the runner-up is verified there (default settings), so only the verdict and the baseline gap must agree
+    assert smk_rep["gap_before"] == pytest.approx(rep["gap_before"], rel=1e-6)
+    shutil.rmtree(out, ignore_errors=True)

@@ -1,0 +1,427 @@
+"""Physics tests of the project's LIGGGHTS additions (issue 2), by real runs of a few particles.
+
+Each test writes a tiny deck, runs the built engine (results/engine/liggghts) and
+compares what LIGGGHTS reports with the analytic result of the PFC linear law:
+
+    kn = pi rbar^2 E* / L   (particle-particle rbar = min(R1,R2), L = R1+R2;
+                              particle-wall rbar = L = R1)
+    ks = kn / kratio,   kr = ks Rbar^2,   Rbar = R1 R2/(R1+R2) (wall: R1)
+    |Ft| <= mu |Fn|,    |Mr| <= mu_r Rbar |Fn|
+
+Tolerances: the contact forces are evaluated in double precision from the
+same formula, so 1e-6 relative leaves room only for the dump's printed digits
+(LIGGGHTS writes %g-style numbers with 6 significant digits unless told
+otherwise: we set `dump_modify format` to %.15g where it matters).
+"""
+from __future__ import annotations
+
+import math
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from burrow import REPO
+
+ENGINE = REPO / "results" / "engine" / "liggghts"
+
+pytestmark = [
+    pytest.mark.engine,
+    pytest.mark.skipif(not ENGINE.exists(), reason="engine not built (snakemake --cores 2 engine)"),
+]
+
+E_STAR = 2.0e8
+KRATIO = 5.0  # kn/ks
+MU = 0.5
+MU_R = 0.7
+RHO = 2650.0
+
+HEADER = """\
+atom_style      granular
+atom_modify     map array sort 0 0
+boundary        f f f
+newton          off
+communicate     single vel yes
+units           si
+processors      {procs}
+region          box block -0.05 0.05 -0.05 0.05 -0.05 0.05 units box
+create_box      2 box
+neighbor        0.001 bin
+neigh_modify    delay 0
+fix m1 all property/global effectiveModulus peratomtypepair 2 {emod} {emod} {emod} {emod}
+fix m2 all property/global stiffnessRatio peratomtypepair 2 {kratio} {kratio} {kratio} {kratio}
+fix m3 all property/global coefficientFriction peratomtypepair 2 {mu} {mu} {mu} {mu}
+fix m4 all property/global coefficientRollingFriction peratomtypepair 2 {mur} {mur} {mur} {mur}
+{extra_props}
+pair_style      gran model pfc/linear tangential history rolling_friction epsd2 {model_opts}
+pair_coeff      * *
+timestep        {dt}
+"""
+
+
+def run_deck(tmp_path: Path, body: str, *, procs: str = "1 1 1", ranks: int = 1, dt: float = 1e-7,
+             extra_props: str = "", model_opts: str = "", expect_fail: bool = False, **fmt) -> str:
+    deck = HEADER.format(procs=procs, emod=E_STAR, kratio=KRATIO, mu=MU, mur=MU_R, dt=dt,
+                         extra_props=extra_props, model_opts=model_opts) + body.format(**fmt)
+    (tmp_path / "in.test").write_text(deck)
+    cmd = [str(ENGINE), "-in", "in.test", "-log", "log.test"]
+    if ranks > 1:
+        cmd = ["mpirun", "--oversubscribe", "-np", str(ranks)] + (
+            ["--allow-run-as-root"] if os.geteuid() == 0 else []) + cmd
+    p = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, errors="replace", timeout=300)
+    out = p.stdout + p.stderr
+    if expect_fail:
+        assert p.returncode != 0 or "ERROR" in out, out[-2000:]
+    else:
+        assert p.returncode == 0 and "ERROR" not in out, out[-3000:]
+    return out
+
+
+def read_local(path: Path) -> np.ndarray:
+    """Last frame of a dump local / dump custom file as a 2-D array."""
+    lines = path.read_text().splitlines()
+    starts = [i for i, l in enumerate(lines) if l.startswith("ITEM: ENTRIES") or l.startswith("ITEM: ATOMS")]
+    assert starts, f"no frame in {path}"
+    rows = [l.split() for l in lines[starts[-1] + 1:] if l.strip() and not l.startswith("ITEM")]
+    return np.array(rows, dtype=float)
+
+
+def kn_pair(r1, r2):
+    rbar = min(r1, r2)
+    return math.pi * rbar ** 2 * E_STAR / (r1 + r2)
+
+
+def kn_wall(r1):
+    return math.pi * r1 * E_STAR
+
+
+TWO_SPHERES = """\
+create_atoms    1 single 0 0 0 units box
+create_atoms    1 single {x2} 0 0 units box
+set             atom 1 diameter {d1} density 2650
+set             atom 2 diameter {d2} density 2650
+compute         pf all pair/gran/local id force
+dump            d all local 1 pair.dump c_pf[1] c_pf[2] c_pf[3] c_pf[4] c_pf[5] c_pf[6]
+dump_modify     d format "%d %d %d %.15g %.15g %.15g"
+run             0
+"""
+
+
+@pytest.mark.parametrize("r1,r2", [(0.002, 0.002), (0.002, 0.0035), (0.003, 0.0011)])
+def test_normal_force_two_spheres(tmp_path, r1, r2):
+    overlap = 0.02 * min(r1, r2)
+    x2 = r1 + r2 - overlap
+    run_deck(tmp_path, TWO_SPHERES, x2=repr(x2), d1=repr(2 * r1), d2=repr(2 * r2))
+    data = read_local(tmp_path / "pair.dump")
+    fx = abs(data[0, 3])
+    expected = kn_pair(r1, r2) * overlap
+    assert fx == pytest.approx(expected, rel=1e-6)
+    # the normal force acts along the line of centres only
+    assert abs(data[0, 4]) < 1e-9 * fx and abs(data[0, 5]) < 1e-9 * fx
+
+
+def plane_stl(path: Path, z: float = 0.0, half: float = 0.04) -> None:
+    a, b = -half, half
+    tris = [((a, a, z), (b, a, z), (b, b, z)), ((a, a, z), (b, b, z), (a, b, z))]
+    with open(path, "w") as f:
+        f.write("solid plane\n")
+        for t in tris:
+            f.write("facet normal 0 0 1\nouter loop\n")
+            for v in t:
+                f.write("vertex %.10g %.10g %.10g\n" % v)
+            f.write("endloop\nendfacet\n")
+        f.write("endsolid plane\n")
+
+
+WALL_SPHERE = """\
+fix             plate all mesh/surface/stress file plate.stl type 2
+fix             walls all wall/gran model pfc/linear tangential history rolling_friction epsd2 mesh n_meshes 1 meshes plate
+create_atoms    1 single 0 0 {z} units box
+set             atom 1 diameter {d} density 2650
+variable        fz equal f_plate[3]
+thermo_style    custom step v_fz
+thermo_modify   format float %.15g
+thermo          1
+# no integrator: the sphere stays put; the mesh force is summed during a step
+run             1
+"""
+
+
+@pytest.mark.parametrize("r1", [0.002, 0.0045])
+def test_wall_contact_uses_wall_form(tmp_path, r1):
+    plane_stl(tmp_path / "plate.stl")
+    overlap = 0.01 * r1
+    out = run_deck(tmp_path, WALL_SPHERE, z=repr(r1 - overlap), d=repr(2 * r1))
+    fz = float(re.findall(r"^\s*1\s+(\S+)\s*$", out, re.M)[-1])
+    expected = kn_wall(r1) * overlap
+    # force on the mesh is minus the force on the particle: downward
+    assert -fz == pytest.approx(expected, rel=1e-6)
+    # and it is not the particle-particle form with R2 = R1 (which is 2x smaller)
+    assert abs(-fz - kn_pair(r1, r1) * overlap) > 0.4 * expected
+
+
+SLIDING = """\
+create_atoms    1 single 0 0 0 units box
+create_atoms    1 single {x2} 0 0 units box
+set             atom 1 diameter {d} density 2650
+set             atom 2 diameter {d} density 2650
+velocity        all set 0 0 0 units box
+set             atom 2 vx 0 vy {vt} vz 0
+# no integrator: positions stay, so the overlap (Fn) is fixed while the
+# tangential spring integrates the relative velocity
+compute         pf all pair/gran/local id force_normal force_tangential
+dump            d all local 10 pair_*.dump c_pf[4] c_pf[5] c_pf[6] c_pf[7] c_pf[8] c_pf[9]
+dump_modify     d format "%.15g %.15g %.15g %.15g %.15g %.15g"
+run             {steps}
+"""
+
+
+def test_tangential_force_grows_with_ks_and_saturates(tmp_path):
+    r, vt, dt = 0.002, 0.01, 1e-7
+    overlap = 0.01 * r
+    kn = kn_pair(r, r)
+    fn = kn * overlap
+    ks = kn / KRATIO
+    t_slip = MU * fn / (ks * vt)
+    steps = int(2.0 * t_slip / dt) // 10 * 10
+    run_deck(tmp_path, SLIDING, x2=repr(2 * r - overlap), d=repr(2 * r), vt=vt, steps=steps, dt=dt)
+    frames = sorted(tmp_path.glob("pair_*.dump"), key=lambda p: int(re.findall(r"\d+", p.name)[0]))
+    t, ft, fnorm = [], [], []
+    for p in frames:
+        step = int(re.findall(r"\d+", p.name)[0])
+        d = read_local(p)
+        t.append(step * dt)
+        fnorm.append(np.linalg.norm(d[0, 0:3]))
+        ft.append(np.linalg.norm(d[0, 3:6]))
+    t, ft, fnorm = map(np.array, (t, ft, fnorm))
+    assert np.allclose(fnorm, fn, rtol=1e-6)
+    early = (t > 0) & (t < 0.8 * t_slip)
+    # elastic part: Ft = ks * vt * t
+    assert np.allclose(ft[early], ks * vt * t[early], rtol=1e-3)
+    late = t > 1.2 * t_slip
+    assert late.sum() >= 3
+    assert np.allclose(ft[late], MU * fn, rtol=1e-6)
+
+
+ROLLING = """\
+create_atoms    1 single 0 0 0 units box
+create_atoms    1 single {x2} 0 0 units box
+set             atom 1 diameter {d1} density 2650
+set             atom 2 diameter {d2} density 2650
+velocity        all set 0 0 0 units box
+# counter-rotation without slip at the contact point: w1 R1 = -w2 R2, so the
+# tangential spring stays at zero and the relative rotation is w1 - w2
+set             atom 1 omegaz {w1}
+set             atom 2 omegaz {w2}
+dump            d all custom 10 atoms_*.dump id tqx tqy tqz fx fy fz
+dump_modify     d format "%d %.15g %.15g %.15g %.15g %.15g %.15g"
+run             {steps}
+"""
+
+
+@pytest.mark.parametrize("r1,r2", [(0.002, 0.002), (0.002, 0.003)])
+def test_rolling_moment_grows_with_kr_and_saturates(tmp_path, r1, r2):
+    """epsd2 with pfc/linear is PFC rrlinear: kr = ks Rbar^2, |M| <= mu_r Rbar |Fn|."""
+    dt, w1 = 1e-7, 2.0
+    overlap = 0.01 * min(r1, r2)
+    # LIGGGHTS takes the contact point at R - overlap/2 from each centre
+    w2 = -w1 * (r1 - overlap / 2) / (r2 - overlap / 2)
+    kn = kn_pair(r1, r2)
+    fn = kn * overlap
+    ks = kn / KRATIO
+    rbar = r1 * r2 / (r1 + r2)
+    kr = ks * rbar ** 2
+    m_max = MU_R * rbar * fn
+    t_cap = m_max / (kr * (w1 - w2))
+    steps = int(2.0 * t_cap / dt) // 10 * 10
+    run_deck(tmp_path, ROLLING, x2=repr(r1 + r2 - overlap), d1=repr(2 * r1), d2=repr(2 * r2),
+             w1=w1, w2=w2, steps=steps, dt=dt)
+    frames = sorted(tmp_path.glob("atoms_*.dump"), key=lambda p: int(re.findall(r"\d+", p.name)[0]))
+    t, m = [], []
+    for p in frames:
+        d = read_local(p)
+        d = d[np.argsort(d[:, 0])]
+        t.append(int(re.findall(r"\d+", p.name)[0]) * dt)
+        m.append(d[0, 3])  # tqz of particle 1
+        # no tangential force: no slip at the contact point
+        assert abs(d[0, 5]) < 1e-6 * fn
+    t, m = np.array(t), np.abs(np.array(m))
+    early = (t > 0) & (t < 0.8 * t_cap)
+    assert np.allclose(m[early], kr * (w1 - w2) * t[early], rtol=1e-3)
+    late = t > 1.2 * t_cap
+    assert late.sum() >= 3
+    assert np.allclose(m[late], m_max, rtol=1e-6)
+
+
+DAMPED_FALL = """\
+create_atoms    1 single 0 0 0 units box
+set             atom 1 diameter 0.004 density 2650
+velocity        all set 0 0 -0.01 units box
+fix             integr all nve/sphere
+fix             grav all gravity 9.81 vector 0 0 -1
+fix             damp all damping/local {alpha}
+variable        vz equal vz[1]
+thermo_style    custom step v_vz
+thermo_modify   format float %.15g
+thermo          {steps}
+run             {steps}
+"""
+
+
+@pytest.mark.parametrize("alpha", [0.0, 0.3, 0.7])
+def test_local_damping_free_particle(tmp_path, alpha):
+    dt, steps = 1e-5, 1000
+    out = run_deck(tmp_path, DAMPED_FALL, alpha=alpha, steps=steps, dt=dt)
+    vz = float(re.findall(rf"^\s*{steps}\s+(\S+)\s*$", out, re.M)[-1])
+    expected = -0.01 - (1 - alpha) * 9.81 * steps * dt
+    assert vz == pytest.approx(expected, rel=1e-9)
+
+
+def test_local_damping_opposes_motion_against_force(tmp_path):
+    """Moving against the force the damping adds to the force (PFC: -alpha|F|sign(v))."""
+    body = DAMPED_FALL.replace("velocity        all set 0 0 -0.01", "velocity        all set 0 0 1.0")
+    dt, steps, alpha = 1e-5, 1000, 0.5
+    out = run_deck(tmp_path, body, alpha=alpha, steps=steps, dt=dt)
+    vz = float(re.findall(rf"^\s*{steps}\s+(\S+)\s*$", out, re.M)[-1])
+    assert vz == pytest.approx(1.0 - (1 + alpha) * 9.81 * steps * dt, rel=1e-9)
+
+
+def cylinder_stl(path: Path, radius: float, z0: float, z1: float, nseg: int = 48, nz: int = 6) -> None:
+    """An open cylinder surface, structured triangles."""
+    th = np.linspace(0, 2 * np.pi, nseg, endpoint=False)
+    zs = np.linspace(z0, z1, nz + 1)
+    with open(path, "w") as f:
+        f.write("solid cyl\n")
+        for k in range(nz):
+            for i in range(nseg):
+                j = (i + 1) % nseg
+                p = [(radius * np.cos(th[a]), radius * np.sin(th[a]), zs[b])
+                     for a, b in ((i, k), (j, k), (j, k + 1), (i, k + 1))]
+                for tri in ((p[0], p[1], p[2]), (p[0], p[2], p[3])):
+                    f.write("facet normal 0 0 0\nouter loop\n")
+                    for v in tri:
+                        f.write("vertex %.15g %.15g %.15g\n" % v)
+                    f.write("endloop\nendfacet\n")
+        f.write("endsolid cyl\n")
+
+
+def read_stl_nodes(path: Path) -> np.ndarray:
+    return np.array([l.split()[1:4] for l in path.read_text().splitlines() if l.strip().startswith("vertex")],
+                    dtype=float)
+
+
+MOVER = """\
+fix             shell all mesh/surface/stress file cyl.stl type 2
+fix             walls all wall/gran model pfc/linear tangential history rolling_friction epsd2 mesh n_meshes 1 meshes shell {wall_opts}
+fix             open all move/mesh mesh shell radial origin 0 0 0 axis 0 0 1 rate {vr}
+{lift}
+{particle}
+dump            m all mesh/stl {steps} shell_*.stl shell
+run             {steps}
+"""
+
+
+@pytest.mark.parametrize("ranks,procs", [(1, "1 1 1"), (2, "2 1 1")])
+def test_radial_mover_grows_cylinder_radius(tmp_path, ranks, procs):
+    r0, vr, dt, steps = 0.01, 0.01, 1e-6, 2000
+    cylinder_stl(tmp_path / "cyl.stl", r0, -0.02, 0.02)
+    run_deck(tmp_path, MOVER, vr=vr, steps=steps, dt=dt, lift="", particle="", wall_opts="", ranks=ranks, procs=procs)
+    nodes = read_stl_nodes(tmp_path / f"shell_{steps}.stl")
+    r = np.hypot(nodes[:, 0], nodes[:, 1])
+    assert np.abs(r - (r0 + vr * steps * dt)).max() < 1e-9
+    # z unchanged
+    assert set(np.round(nodes[:, 2], 12)) <= set(np.round(np.linspace(-0.02, 0.02, 7), 12))
+
+
+def test_radial_mover_stacks_with_linear(tmp_path):
+    r0, vr, vz, dt, steps = 0.01, 0.01, 0.02, 1e-6, 2000
+    cylinder_stl(tmp_path / "cyl.stl", r0, -0.02, 0.02)
+    lift = f"fix             lift all move/mesh mesh shell linear 0 0 {vz}"
+    run_deck(tmp_path, MOVER, vr=vr, steps=steps, dt=dt, lift=lift, particle="", wall_opts="")
+    nodes = read_stl_nodes(tmp_path / f"shell_{steps}.stl")
+    r = np.hypot(nodes[:, 0], nodes[:, 1])
+    assert np.abs(r - (r0 + vr * steps * dt)).max() < 1e-9
+    assert nodes[:, 2].min() == pytest.approx(-0.02 + vz * steps * dt, abs=1e-9)
+    assert nodes[:, 2].max() == pytest.approx(0.02 + vz * steps * dt, abs=1e-9)
+
+
+def test_radial_mover_pushes_resting_particle_at_the_rate(tmp_path):
+    """A particle resting against the outside of the opening cylinder moves out at vr.
+
+    The contact must see the wall's node velocities: compute wall/gran/local
+    reports the wall velocity at the contact point, which must be vr e_r. With
+    critical damping of the contact (beta_n = 1, limitForce on) the particle
+    does not bounce off elastically (which would send it off at 2 vr): it is
+    carried off at about the wall's speed (the clipped dashpot lets go while the
+    relative velocity is still slightly positive: measured 1.08 vr), so its travel
+    is the wall's within 10 %, where a wall that did not move would give 0 and
+    an undamped (elastic) contact 2 vr.
+    """
+    r0, vr, dt, steps, rp = 0.01, 0.01, 1e-6, 20000, 0.002
+    cylinder_stl(tmp_path / "cyl.stl", r0, -0.02, 0.02)
+    x0 = r0 + rp * (1 + 1e-6)  # just not touching: an initial overlap would launch it
+    particle = f"""
+create_atoms    1 single {x0!r} 0 0 units box
+set             atom 1 diameter {2 * rp!r} density 2650
+velocity        all set 0 0 0 units box
+fix             integr all nve/sphere
+compute         cw all wall/gran/local vel
+dump            w all local 10 wall_*.dump c_cw[1] c_cw[2] c_cw[3]
+dump_modify     w format "%.15g %.15g %.15g"
+variable        px equal x[1]
+variable        pvx equal vx[1]
+thermo_style    custom step v_px v_pvx
+thermo_modify   format float %.15g
+thermo          {steps}
+"""
+    props = ("fix m5 all property/global normalDampingRatio peratomtypepair 2 1 1 1 1\n"
+             "fix m6 all property/global shearDampingRatio peratomtypepair 2 0 0 0 0")
+    opts = "criticalDamping on limitForce on"
+    out = run_deck(tmp_path, MOVER, vr=vr, steps=steps, dt=dt, lift="", particle=particle,
+                   extra_props=props, model_opts=opts, wall_opts=opts)
+    px, pvx = map(float, re.findall(rf"^\s*{steps}\s+(\S+)\s+(\S+)\s*$", out, re.M)[-1])
+    travel = vr * steps * dt
+    assert px - x0 == pytest.approx(travel, rel=0.10)
+    # the wall velocity the contact model sees, wherever there was a contact
+    seen = []
+    for p in tmp_path.glob("wall_*.dump"):
+        lines = p.read_text().split("ITEM: ENTRIES")[-1].strip().splitlines()[1:]
+        seen += [list(map(float, l.split())) for l in lines if l.strip()]
+    seen = np.array(seen)
+    assert len(seen) >= 2
+    assert np.allclose(seen, [vr, 0.0, 0.0], atol=1e-12)
+
+
+BAD = [
+    ("fix damp all damping/local 1.5", "alpha must be in [0, 1)"),
+    ("fix damp all damping/local 0.5 torque maybe", "torque must be yes or no"),
+    ("fix damp all damping/local 0.5 speed 3", "unknown keyword 'speed'"),
+    ("fix open all move/mesh mesh shell radial origin 0 0 0 axis 0 0 0 rate 0.01", "axis must be a non-zero vector"),
+    ("fix open all move/mesh mesh shell radial origin 0 0 0 direction 0 0 1 rate 0.01", "expected keyword 'axis'"),
+    ("fix open all move/mesh mesh shell radial origin 0 0 0 axis 0 0 1 rate v_nothere", "variable for 'rate' does not exist"),
+    ("fix open all move/mesh mesh shell radial origin 0 0 0 axis 0 0 1", "expected 'radial origin x y z axis ax ay az rate vr'"),
+]
+
+
+@pytest.mark.parametrize("line,message", BAD)
+def test_bad_keywords_stop_with_a_message(tmp_path, line, message):
+    cylinder_stl(tmp_path / "cyl.stl", 0.01, -0.02, 0.02)
+    body = ("fix shell all mesh/surface file cyl.stl type 2\n"
+            "fix walls all wall/gran model pfc/linear tangential history mesh n_meshes 1 meshes shell\n"
+            f"{line}\nrun 1\n")
+    out = run_deck(tmp_path, body, expect_fail=True)
+    assert message in out
+
+
+@pytest.mark.parametrize("prop,value,name", [
+    ("m1", "0", "effectiveModulus"),
+    ("m2", "-1", "stiffnessRatio"),
+])
+def test_bad_contact_properties_stop_with_a_message(tmp_path, prop, value, name):
+    body = TWO_SPHERES.replace("run             0", "") + (
+        f"fix {prop} all property/global {name} peratomtypepair 2 {value} {value} {value} {value}\nrun 0\n")
+    out = run_deck(tmp_path, body, x2="0.0039", d1="0.004", d2="0.004", expect_fail=True)
+    assert f"{name} requires values between" in out

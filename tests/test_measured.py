@@ -1,0 +1,104 @@
+"""The tidy measured-curve reader and the LEAP-2015 conversion (no engine needed, < 2 s)."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from burrow import measured
+
+LEAP = measured.LEAP_DIR
+needs_leap = pytest.mark.skipif(not LEAP.is_dir(), reason="LEAP data folder not present")
+
+
+def _tidy(**over):
+    df = pd.DataFrame({
+        "test": ["a"] * 4 + ["b"] * 4,
+        "sigma3_kPa": [100.0] * 4 + [200.0] * 4,
+        "axial_strain": [0, 0.01, 0.02, 0.03] * 2,
+        "volumetric_strain": [0, 0.001, 0.0, -0.002] * 2,
+        "deviator_kPa": [0, 150, 250, 260, 0, 300, 500, 520],
+    })
+    for k, v in over.items():
+        df[k] = v
+    return df
+
+
+def test_read_tidy_roundtrip(tmp_path):
+    f = tmp_path / "m.csv"
+    _tidy().to_csv(f, index=False)
+    df = measured.read_tidy(f)
+    assert list(df.columns[:5]) == list(measured.TIDY_COLUMNS)
+    assert df["deviator_kPa"].dtype == float and len(df) == 8
+
+
+def test_read_tidy_names_missing_column(tmp_path):
+    f = tmp_path / "m.csv"
+    _tidy().drop(columns=["volumetric_strain"]).to_csv(f, index=False)
+    with pytest.raises(measured.MeasuredDataError, match="missing column.*volumetric_strain"):
+        measured.read_tidy(f)
+
+
+def test_read_tidy_names_bad_value(tmp_path):
+    f = tmp_path / "m.csv"
+    df = _tidy()
+    df["deviator_kPa"] = df["deviator_kPa"].astype(object)
+    df.loc[5, "deviator_kPa"] = "abc"
+    df.to_csv(f, index=False)
+    with pytest.raises(measured.MeasuredDataError, match=r"deviator_kPa.*'abc'.*test 'b'.*row 6"):
+        measured.read_tidy(f)
+
+
+@pytest.mark.parametrize("col,val,msg", [
+    ("sigma3_kPa", -5.0, "must be > 0"),
+    ("axial_strain", [0, 1, 2, 3] * 2, "percent values must be divided by 100"),
+])
+def test_read_tidy_rejects_out_of_range(tmp_path, col, val, msg):
+    f = tmp_path / "m.csv"
+    _tidy(**{col: val}).to_csv(f, index=False)
+    with pytest.raises(measured.MeasuredDataError, match=msg):
+        measured.read_tidy(f)
+
+
+def test_read_tidy_one_sigma3_per_test(tmp_path):
+    f = tmp_path / "m.csv"
+    _tidy(sigma3_kPa=[100.0, 100, 100, 150, 200, 200, 200, 200]).to_csv(f, index=False)
+    with pytest.raises(measured.MeasuredDataError, match="more than one sigma3_kPa"):
+        measured.read_tidy(f)
+
+
+@needs_leap
+def test_read_leap_tc_loose():
+    df = measured.read_leap(modes=("TC",), e0=0.724)
+    tests = df.groupby("test").first()
+    assert len(tests) == 6 and set(tests["mode"]) == {"TC"}
+    # row-1 effective cell stress = nominal sigma3' within 0.15 kPa (README)
+    nominal = tests.index.str.extract(r"_s(\d+)$")[0].astype(float).to_numpy()
+    assert np.allclose(tests["sigma3_kPa"].to_numpy(), nominal, atol=0.15)
+    # strains are fractions: 20 % at the end of the 100 kPa test
+    t100 = df[df.test == "ottawa_f65_TC_e724_s100"]
+    assert t100["axial_strain"].max() == pytest.approx(0.20001, abs=1e-6)
+    # end volumetric strain, tests_meta.csv: -4.153 % (dilation negative)
+    assert t100["volumetric_strain"].iloc[-1] == pytest.approx(-0.04153, abs=5e-6)
+    # max deviator, tests_meta.csv: 306.17 kPa
+    assert t100["deviator_kPa"].max() == pytest.approx(306.17, abs=0.01)
+    for _, g in df.groupby("test"):
+        assert np.all(np.diff(g["axial_strain"].to_numpy()) > 0)
+
+
+@needs_leap
+def test_read_leap_te_signs_and_peak_angle():
+    df = measured.read_leap(modes=("TE",), e0=0.724)
+    assert df["test"].unique().tolist() == ["ottawa_f65_TE_e724_s200"]
+    assert (df["axial_strain"].iloc[1:] < 0).all() and df["deviator_kPa"].min() < -100
+    # q at max |q|, tests_meta.csv: -139.04 kPa at -6.701 % axial strain
+    i = df["deviator_kPa"].idxmin()
+    assert df.loc[i, "deviator_kPa"] == pytest.approx(-139.04, abs=0.01)
+    assert df.loc[i, "axial_strain"] == pytest.approx(-0.06701, abs=5e-6)
+
+
+@needs_leap
+def test_leap_to_tidy_writes_readable_csv(tmp_path):
+    out = tmp_path / "leap.csv"
+    measured.leap_to_tidy(None, out, e0=0.724, sigma3_kPa=[100, 200, 300])
+    df = measured.read_tidy(out)
+    assert sorted(df.groupby("test")["sigma3_kPa"].first().round().tolist()) == [100, 200, 300]
+    assert not list(tmp_path.glob("*.part"))

@@ -1,0 +1,343 @@
+"""Sample preparation: the PSD as data, the plan, the measurements, the quick bed.
+
+Fast tests (no engine, < 5 s together) check the PSD code against the grading
+data and exact results, the pre-flight checks, the timestep rule and the
+porosity measurement against a lattice of known porosity. Engine tests use the
+session's ``quick_bed`` (prepared once, ~2-3 min on 2 cores, see conftest.py)
+and one reduced bed prepared twice for the determinism check (~30 s).
+"""
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from burrow import config
+from burrow import psd as psdmod
+from sample_prep import measure, plan as planmod
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def quick_cfg(**sample):
+    return config.load(overrides={"scale": "quick", "scales": {"quick": {"sample": sample}}})
+
+
+# ---------------------------------------------------------------- PSD as data
+def test_grading_cleaned_and_close_to_published():
+    d, F = psdmod.load_grading()
+    assert np.all(np.diff(d) > 0) and np.all(np.diff(F) >= 0)
+    assert d[-1] == pytest.approx(psdmod.CAP_ABOVE_MM) and F[-1] == 1.0
+    assert np.all(d <= psdmod.CAP_ABOVE_MM)
+    full = psdmod.Psd.ottawa_f65()
+    # the README's log-linear reading of the 9 points: D50 0.21 mm, Cu 1.7; published 0.20 / 1.62.
+    # 10 % covers the digitised curve's coarseness (few points), not more
+    assert psdmod.d50(full) == pytest.approx(psdmod.PUBLISHED_D50_MM, rel=0.10)
+    assert psdmod.cu(full) == pytest.approx(psdmod.PUBLISHED_CU, rel=0.10)
+
+
+def test_scaled_truncated_is_renormalised_original():
+    full = psdmod.Psd.ottawa_f65()
+    p = psdmod.scaled(25, 0.15)
+    assert p.d_min_mm == pytest.approx(25 * 0.15)
+    assert p.d_max_mm == pytest.approx(25 * 0.5)
+    assert p.cdf(p.d_min_mm) == pytest.approx(0.0, abs=1e-12) and p.cdf(p.d_max_mm) == pytest.approx(1.0)
+    Ft = float(full.cdf(0.15))
+    for d in (4.0, 6.0, 8.0, 10.0):  # interior sizes, scaled mm
+        expect = (float(full.cdf(d / 25)) - Ft) / (1 - Ft)
+        assert float(p.cdf(d)) == pytest.approx(expect, abs=1e-12)
+    assert psdmod.d50(p) == pytest.approx(25 * float(full.quantile(Ft + 0.5 * (1 - Ft))), rel=1e-9)
+    with pytest.raises(ValueError, match="psd_scale_factor"):
+        psdmod.scaled(0)
+    with pytest.raises(ValueError, match="truncate_below_mm"):
+        psdmod.scaled(25, 0.6)
+
+
+def test_sample_diameters_follow_the_mass_curve():
+    p = psdmod.scaled(25, 0.15)
+    d = psdmod.sample_diameters(p, 20000, np.random.default_rng(7))
+    assert d.min() * 1e3 >= p.d_min_mm - 1e-9 and d.max() * 1e3 <= p.d_max_mm + 1e-9
+    # KS of 20,000 draws: ~1.36/sqrt(n_eff) at 95 % with n_eff (mass-weighted) ~ 10^4 -> 0.014
+    assert psdmod.ks_distance(p, d, by="mass") < 0.02
+    assert psdmod.ks_distance(p, d, by="number") < 0.02
+    # and the statistic can fail: the same draw against the curve scaled by 30
+    assert psdmod.ks_distance(psdmod.scaled(30, 0.15), d, by="mass") > 0.2
+
+
+def test_discrete_bins_for_liggghts():
+    p = psdmod.scaled(25, 0.15)
+    diam, frac = psdmod.discrete_bins(p, 6)
+    assert frac.sum() == pytest.approx(1.0) and np.all(np.diff(diam) > 0)
+    assert diam[0] * 1e3 > p.d_min_mm and diam[-1] * 1e3 < p.d_max_mm
+    # the bins keep the number of particles per unit mass (mean particle volume) within 1 %
+    n_bins = np.sum(frac / (np.pi / 6 * diam**3))
+    assert n_bins == pytest.approx(1.0 / psdmod.mean_volume_m3(p), rel=0.01)
+
+
+# ---------------------------------------------------------------- plan and pre-flight checks
+@pytest.mark.parametrize(
+    "override, key",
+    [
+        ({"porosity": 0.65}, "sample.porosity"),
+        ({"porosity": 0.3}, "sample.porosity"),
+        ({"psd_scale_factor": 0}, "sample.psd_scale_factor"),
+        ({"psd_scale_factor": -2}, "sample.psd_scale_factor"),
+        ({"chamber_diameter_m": 0.02}, "sample.chamber_diameter_m"),  # narrower than the 29 mm shell
+        ({"chamber_height_m": 0.1}, "sample.chamber_height_m"),  # shorter than the penetrator
+        ({"chamber_diameter_m": 0.1, "chamber_height_m": 0.2}, "sample.particles"),  # cannot fit
+        ({"expansion_porosity": 0.40}, "sample.expansion_porosity"),  # below the target
+    ],
+)
+def test_bad_settings_stop_before_liggghts(override, key, tmp_path):
+    from sample_prep.prepare import prepare
+
+    with pytest.raises(config.ConfigError, match=key.replace(".", r"\.")):
+        cfg = quick_cfg(**override)
+        # if the loader let it through, prepare must stop before the engine is looked up
+        prepare(cfg, tmp_path, binary=str(tmp_path / "no-engine-here"))
+    assert not any(tmp_path.rglob("log.liggghts"))
+
+
+def test_bad_setting_stops_snakemake():
+    r = subprocess.run([str(REPO / ".venv/bin/snakemake"), "-n", "--cores", "1", "sample", "--config",
+                        "sample={'porosity': 0.7}"], cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert r.returncode != 0
+    assert "sample.porosity" in (r.stdout + r.stderr)
+
+
+def test_timestep_rule_and_density_scaling():
+    cfg = quick_cfg()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", planmod.ChamberWarning)
+        p1 = planmod.make_plan(cfg)
+        p100 = planmod.make_plan(quick_cfg(density_scaling=100))
+    c = cfg["contact"]
+    m_min = c["density_kg_m3"] * math.pi / 6 * p1.diameters_m.min() ** 3
+    kn_max = math.pi * p1.diameters_m.max() / 2 * c["effective_modulus_Pa"]
+    assert p1.timestep_s == pytest.approx(c["timestep_fraction"] * math.sqrt(m_min / kn_max), rel=1e-12)
+    assert p100.timestep_s == pytest.approx(10 * p1.timestep_s, rel=1e-12)
+    assert p100.gravity_deck_m_s2 == pytest.approx(cfg["sample"]["gravity_m_s2"] / 100)
+    # the same seed draws the same sizes and sites
+    assert np.array_equal(p1.diameters_m, p100.diameters_m) and np.array_equal(p1.sites, p100.sites)
+
+
+def test_chamber_geometry_and_warning():
+    cfg = quick_cfg()
+    with pytest.warns(planmod.ChamberWarning, match="10 shell diameters"):
+        p = planmod.make_plan(cfg)
+    s = cfg["sample"]
+    vs = np.sum(np.pi / 6 * p.diameters_m**3)
+    D = 2 * p.chamber_radius_m
+    # bed volume = Vs / (1 - n) with height = bed_height_to_diameter x D
+    assert math.pi / 4 * D**2 * s["bed_height_to_diameter"] * D == pytest.approx(vs / (1 - s["porosity"]), rel=1e-9)
+    # generation: no overlap between reduced particles, all inside the chamber
+    d0 = p.diameters_m * p.initial_radius_factor
+    assert np.all(np.hypot(p.sites[:, 0], p.sites[:, 1]) + d0 / 2 <= p.chamber_radius_m)
+    assert np.all(p.sites[:, 2] - d0 / 2 >= 0) and np.all(p.sites[:, 2] + d0 / 2 <= p.chamber_height_m)
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(p.sites).query_pairs(d0.max(), output_type="ndarray")
+    gap = np.linalg.norm(p.sites[pairs[:, 0]] - p.sites[pairs[:, 1]], axis=1) - (d0[pairs[:, 0]] + d0[pairs[:, 1]]) / 2
+    assert gap.size == 0 or gap.min() > 0
+    # the paper preset: 343,125 particles, >= 10 shell diameters, no warning
+    paper = config.load(overrides={"scale": "paper"})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", planmod.ChamberWarning)
+        planmod.check_settings(paper)
+
+
+# ---------------------------------------------------------------- measurements (exact references)
+def test_slab_and_cylinder_volumes_exact():
+    r = np.array([1.0])
+    # half a sphere below a plane through its centre, a cap of height 0.5 r
+    assert measure.slab_volume(np.array([0.0]), r, 0.0, 5.0)[0] == pytest.approx(2 / 3 * math.pi)
+    assert measure.slab_volume(np.array([0.0]), r, 0.5, 5.0)[0] == pytest.approx(math.pi * 0.25 * 2.5 / 3)
+    # a sphere centred on a cylinder wall of large radius: half of it inside
+    v = measure.solid_in_region(np.array([100.0]), np.array([0.0]), np.array([0.0]), r, 100.0, -5, 5)
+    assert v == pytest.approx(2 / 3 * math.pi, rel=2e-3)  # wall curvature 1/100 -> 0.2 %
+
+
+def test_porosity_of_a_cubic_lattice():
+    # equal spheres (r 0.5) on a simple cubic lattice of spacing 1: porosity 1 - pi/6
+    g = np.arange(-15, 16, dtype=float)
+    X, Y, Z = np.meshgrid(g, g, np.arange(0.5, 30.5), indexing="ij")
+    keep = np.hypot(X, Y) < 14.5
+    atoms = {"x": X[keep], "y": Y[keep], "z": Z[keep], "radius": np.full(keep.sum(), 0.5)}
+    por = measure.porosities(atoms, R=15.0, d50=1.0, margin_d50=3)
+    assert por["surface_z_m"] == pytest.approx(30.0)
+    # the region's side cuts spheres at random phases: the residual is a boundary effect, < 0.3 %
+    assert por["porosity_core"] == pytest.approx(1 - math.pi / 6, abs=0.003)
+
+
+# ---------------------------------------------------------------- the quick bed
+@pytest.mark.engine
+def test_quick_bed_porosity(quick_bed):
+    r = quick_bed.report
+    # the tuning stops within porosity_tolerance (0.004); the issue asks for +-0.01
+    assert abs(r["porosity_core"] - r["porosity_target"]) <= 0.01, r["deposition_trials"]
+    # recomputed from the dumped bed, not taken from the report
+    atoms, _ = measure.read_dump(quick_bed.dump)
+    por = measure.porosities(atoms, r["chamber_radius_m"], r["d50_m"], quick_bed.cfg["sample"]["core_margin_d50"])
+    assert por["porosity_core"] == pytest.approx(r["porosity_core"], abs=1e-12)
+    assert r["particles"] == quick_bed.cfg["sample"]["particles"] == atoms["id"].size
+    assert 0 < r["surface_z_m"] < r["chamber_height_m"] and r["core_z_max_m"] < r["surface_z_m"]
+
+
+@pytest.mark.engine
+def test_quick_bed_psd(quick_bed):
+    r = quick_bed.report
+    atoms, _ = measure.read_dump(quick_bed.dump)
+    target = psdmod.scaled(r["psd_scale_factor"], r["truncate_below_mm_unscaled"])
+    ks = psdmod.ks_distance(target, 2 * atoms["radius"], by="mass")
+    # 2,000 particles, mass-weighted: n_eff ~ 1,300, KS 99 % quantile ~ 1.63/sqrt(n_eff) = 0.045
+    assert ks < 0.05
+    assert ks == pytest.approx(r["psd_ks_distance"], abs=1e-12)
+    # the expanded radii are the drawn ones (growth exact to rounding)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", planmod.ChamberWarning)
+        p = planmod.make_plan(quick_bed.cfg)
+    assert np.allclose(np.sort(2 * atoms["radius"]), np.sort(p.diameters_m), rtol=1e-9, atol=0)
+    assert (quick_bed.dir / "psd.png").stat().st_size > 1000
+
+
+@pytest.mark.engine
+def test_quick_bed_final_state(quick_bed):
+    from sample_prep.prepare import final_state
+
+    log = quick_bed.dir / "work" / "equilibrate" / "log.liggghts"
+    st = final_state(log)
+    mu = math.tan(math.radians(quick_bed.cfg["contact"]["friction_deg"]))
+    mu_w = math.tan(math.radians(quick_bed.cfg["contact"]["wall_friction_deg"]))
+    assert st["final_friction_matrix"] == pytest.approx([mu, mu_w, mu_w, mu_w], rel=1e-9)
+    assert st["damping_fixes_left"] == []
+    # the damping was there during deposition (so its removal is a real step)
+    assert "damping/local" in (quick_bed.dir / "work" / "equilibrate" / "in.sample_equilibrate.liggghts").read_text()
+    r = quick_bed.report
+    assert r["unbalanced_force_ratio"] < r["unbalanced_force_ratio_threshold"]
+    assert r["coordination_number"] > 3.0  # a load-bearing frictional packing (isostatic Z ~ 4 without rolling)
+
+
+@pytest.mark.engine
+def test_quick_bed_restart_is_usable(quick_bed, tmp_path):
+    """The study decks' view: read bed.restart with 2 atom types and the same contact law."""
+    from burrow import liggghts
+
+    r = quick_bed.report
+    deck = tmp_path / "in.read"
+    deck.write_text(f"""atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+read_restart bed.restart
+neighbor {r['skin_m']} bin
+fix m1 all property/global effectiveModulus peratomtypepair {r['n_types']} {' '.join([str(r['effective_modulus_Pa'])] * 4)}
+fix m2 all property/global stiffnessRatio peratomtypepair 2 {' '.join([str(r['kratio_kn_over_ks'])] * 4)}
+fix m3 all property/global coefficientFriction peratomtypepair 2 {' '.join([str(r['friction'])] * 4)}
+fix m4 all property/global coefficientRollingFriction peratomtypepair 2 {' '.join([str(r['rolling_friction'])] * 4)}
+pair_style {r['pair_style']}
+pair_coeff * *
+timestep {r['timestep_s']}
+fix ws all wall/gran model pfc/linear tangential history rolling_friction epsd2 primitive type 2 zcylinder {r['chamber_radius_m']} 0 0
+fix wf all wall/gran model pfc/linear tangential history rolling_friction epsd2 primitive type 2 zplane 0.0
+fix integr all nve/sphere
+fix grav all gravity {r['gravity_m_s2']} vector 0 0 -1
+thermo_style custom step atoms ke
+run 200
+""")
+    log = liggghts.run(deck, tmp_path, {}, binary=quick_bed.cfg["engine"]["binary"], echo=False,
+                       extra_files={"bed.restart": quick_bed.restart})
+    rows = liggghts.read_thermo(log)
+    assert rows[-1]["Atoms"] == r["particles"]
+    # still at rest: kinetic energy stays at the prepared bed's level (no explosion on restart)
+    m_total = r["density_kg_m3"] * r["particles"] * 4 / 3 * math.pi * (r["d50_m"] / 2) ** 3
+    assert rows[-1]["KinEng"] < 1e-3 * m_total * r["gravity_m_s2"] * r["d50_m"]
+
+
+@pytest.mark.engine
+def test_same_seed_same_bed(engine, tmp_path):
+    """Bit-identical in serial: a reduced bed (300 particles, fixed friction, short times) twice."""
+    from sample_prep.prepare import prepare
+
+    small = dict(particles=300, deposition_friction_deg=7.0, deposition_time_s=0.08, equilibrium_time_s=0.01,
+                 expansion_stages=4, core_margin_d50=1)
+    cfg = quick_cfg(**small)
+    beds = []
+    for k in range(2):
+        out = tmp_path / f"bed{k}"
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", planmod.ChamberWarning)
+            prepare(cfg, out, binary=engine)
+        beds.append(out)
+    a, b = (p / "bed.dump" for p in beds)
+    assert a.read_bytes() == b.read_bytes()
+    assert (beds[0] / "bed.data").read_bytes() == (beds[1] / "bed.data").read_bytes()
+    # and a different seed gives a different bed
+    cfg2 = quick_cfg(**small, seed=cfg["sample"]["seed"] + 1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", planmod.ChamberWarning)
+        p2 = planmod.make_plan(cfg2)
+        p1 = planmod.make_plan(cfg)
+    assert not np.array_equal(p1.diameters_m, p2.diameters_m)
+    rep = json.loads((beds[0] / "sample_report.json").read_text())
+    for key in ("particles", "porosity_core", "porosity_bulk", "coordination_number", "psd_ks_distance",
+                "unbalanced_force_ratio", "wall_time_s", "particle_steps_per_s", "timestep_s", "density_scaling",
+                "gravity_m_s2", "chamber_radius_m", "chamber_height_m", "chamber_bottom_z_m", "surface_z_m",
+                "d50_m", "r_min_m", "r_max_m", "skin_m", "n_types", "seed"):
+        assert key in rep, key
+
+
+# ---------------------------------------------------------------- tuning logic and final-state reading
+def test_friction_tuning_brackets_and_converges(monkeypatch, tmp_path):
+    """The search on a stand-in porosity(friction) law (monotone, like the DEM's): within tolerance,
+    and every trial inside the bracket."""
+    from sample_prep import prepare as prep
+
+    law = lambda mu: 0.37 + 0.0035 * mu + 0.00004 * mu**2  # noqa: E731  (0.412 at about 10.6 deg)
+    calls = []
+
+    def fake(plan, mu_deg, expand_restart, rundir, binary, ranks, log):
+        calls.append(mu_deg)
+        return {"friction_deg": mu_deg, "porosity_core": law(mu_deg), "porosity_bulk": law(mu_deg) + 0.05,
+                "time_s": 0.1, "restart": str(rundir / "deposit.restart")}
+
+    monkeypatch.setattr(prep, "run_deposit", fake)
+    cfg = quick_cfg(deposition_friction_first_deg=None, tuning_trials=8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", planmod.ChamberWarning)
+        p = planmod.make_plan(cfg)
+    best, trials = prep.tune_friction(p, tmp_path / "x", tmp_path, None, 1, lambda m: None)
+    s = cfg["sample"]
+    assert abs(best["porosity_core"] - s["porosity"]) <= s["porosity_tolerance"]
+    lo, hi = s["deposition_friction_range_deg"]
+    assert all(lo <= m <= hi for m in calls) and calls[0] == pytest.approx(0.5 * (lo + hi))
+    assert len(trials) < 8  # the secant step makes it converge in a few trials
+    # a target outside what the bracket can reach: the closest trial is kept, no endless loop
+    cfg2 = quick_cfg(deposition_friction_first_deg=None, tuning_trials=4, porosity=0.31)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", planmod.ChamberWarning)
+        p2 = planmod.make_plan(cfg2)
+    best2, trials2 = prep.tune_friction(p2, tmp_path / "x", tmp_path, None, 1, lambda m: None)
+    assert len(trials2) == 4 and best2["friction_deg"] == min(t["friction_deg"] for t in trials2)
+
+
+def test_final_state_reader(tmp_path):
+    from sample_prep.prepare import final_state
+
+    log = tmp_path / "log.liggghts"
+    log.write_text(
+        "fix m3 all property/global coefficientFriction peratomtypepair 2 0.1 0.1 0.1 0.1\n"
+        "fix damp all damping/local 0.7\n"
+        "run 100\n"
+        "fix m3 all property/global coefficientFriction peratomtypepair 2 0.5 0.4 0.4 0.4\n"
+    )
+    st = final_state(log)
+    assert st["final_friction_matrix"] == [0.5, 0.4, 0.4, 0.4] and st["damping_fixes_left"] == ["damp"]
+    log.write_text(log.read_text() + "unfix damp\n")
+    assert final_state(log)["damping_fixes_left"] == []

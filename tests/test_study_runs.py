@@ -1,0 +1,296 @@
+"""Study runs (issue 5): Set 1 direct penetration, Set 2 burial / opening / uplift.
+
+Real LIGGGHTS runs on the `quick` scale, written to a temporary folder (never
+into results/): one session fixture runs the quick study of case 1 once
+(penetration, burial, opening, uplift: about 1.2 s of simulated time) and the
+tests assert on its files; the zero-force, reproducibility and resume tests
+make their own shortened runs. They need the engine, the meshes and the quick
+bed; the fixture makes the missing ones with Snakemake (the engine is never
+built here: the tests skip without it).
+
+Tolerances, and why:
+- zero forces without particles: exactly 0 (no contact exists, nothing is summed);
+- dump sums vs fix mesh/surface/stress: the ave/time file prints 6 significant
+  digits, so 1e-5 relative + 1e-6 N;
+- run-to-run reproducibility (serial, same inputs): identical to the printed
+  10 digits (1e-9 relative + 1e-9 N): the same binary does the same arithmetic;
+- resume vs uninterrupted: 2 % of the force scale (the largest |force| of the
+  run) at every row, and the end forces within 2 %: a restart rebuilds the
+  neighbour lists and re-sorts the contact sums, so the arithmetic is not
+  bit-identical and the granular dynamics amplify the round-off (measured:
+  see `resume_vs_uninterrupted` in the report of this issue).
+"""
+from __future__ import annotations
+
+import copy
+import math
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from burrow import REPO
+from burrow import config as burrow_config
+from burrow.config import ConfigError
+from study_runs import forces as F
+from study_runs import geometry as G
+from study_runs import stages
+
+ENGINE = REPO / "results" / "engine" / "liggghts"
+# the quick bed and the meshes of the pipeline (another bed: BURROW_STUDY_SAMPLE=<folder>)
+SAMPLE = Path(os.environ.get("BURROW_STUDY_SAMPLE", REPO / "results" / "quick" / "sample"))
+MESHES = Path(os.environ.get("BURROW_STUDY_MESHES", REPO / "results" / "meshes"))
+CASE = "case1"
+
+engine = [
+    pytest.mark.engine,
+    pytest.mark.skipif(not ENGINE.exists(), reason="engine not built (snakemake --cores 2 engine)"),
+]
+
+
+def quick_cfg(**sections) -> dict:
+    raw = burrow_config.deep_merge(
+        __import__("yaml").safe_load((REPO / "config" / "config.yaml").read_text()), {"scale": "quick"})
+    raw = burrow_config.deep_merge(raw, sections)
+    return burrow_config.resolve(raw)
+
+
+MESH_FILES = [MESHES / f"{CASE}_shell.stl", MESHES / f"{CASE}_foot.stl", MESHES / f"{CASE}_profile.csv"]
+
+
+def _ensure(paths) -> None:
+    """Make the missing inputs (quick bed, meshes) with Snakemake."""
+    need = [p for p in paths if not p.exists()]
+    if need:
+        snake = REPO / ".venv" / "bin" / "snakemake"
+        subprocess.run([str(snake), "--cores", "2", "--config", "scale=quick", *[str(p.relative_to(REPO)) for p in need]],
+                       cwd=REPO, check=True)
+
+
+@pytest.fixture(scope="session")
+def meshes():
+    _ensure(MESH_FILES)
+    return MESHES
+
+
+@pytest.fixture(scope="session")
+def inputs(meshes):
+    if not ENGINE.exists():
+        pytest.skip("engine not built")
+    _ensure([SAMPLE / "bed.restart", SAMPLE / "sample_report.json"])
+    return {"sample_dir": SAMPLE, "mesh_dir": meshes}
+
+
+@pytest.fixture(scope="session")
+def quick_study(tmp_path_factory, inputs):
+    """The quick study of case 1, once per session: {stage: forces.csv columns}."""
+    cfg = quick_cfg()
+    res = tmp_path_factory.mktemp("study") / "quick"
+    out = {}
+    for stage in stages.STAGES:
+        path = stages.run(cfg, stage, CASE, results=res, **inputs)
+        out[stage] = F.read_csv(path)
+    out["dir"] = res / CASE
+    out["cfg"] = cfg
+    return out
+
+
+# --------------------------------------------------------------------------- no engine
+
+
+def test_expansion_force_sign_and_mesh_filter():
+    """F_exp sums |normal force| over SHELL contacts, + for a particle outside the
+    face (pushing the shell inward), - for one inside; foot contacts are ignored."""
+    normals = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    row = lambda mesh, tri, fn: [0, 0, 0, 0, 0, 0, mesh, tri, 1, *fn, *fn]
+    c = np.array([row(0, 0, [2.0, 0.0, 0.0]),     # outside, pushed out: +2
+                  row(0, 1, [0.0, -0.5, 0.0]),    # inside: -0.5
+                  row(1, 0, [5.0, 0.0, 0.0])])    # foot: ignored
+    assert F.expansion_force(c, normals) == pytest.approx(1.5)
+    c[:, 11] = [1.0, 2.0, 4.0]                    # particles pushed up: mesh pushed down
+    assert F.vertical_on_mesh(c, F.SHELL) == pytest.approx(-3.0)
+    assert F.vertical_on_mesh(c, F.FOOT) == pytest.approx(-4.0)
+
+
+def test_merge_of_attempts_drops_redone_steps():
+    a = np.array([[0, 0.0], [10, 1.0], [20, 2.0], [30, 3.0]])     # interrupted after 30, restart at 20
+    b = np.array([[20, 99.0], [30, 3.1], [40, 4.0]])              # resumed at 20 (set-up row dropped)
+    m = F.merge_parts([(0, a), (20, b)])
+    assert m[:, 0].tolist() == [0, 10, 20, 30, 40]
+    assert m[:, 1].tolist() == [0.0, 1.0, 2.0, 3.1, 4.0]
+
+
+def test_outward_normals_and_opening_of_the_meshes(meshes):
+    shell = G.read_stl(MESHES / f"{CASE}_shell.stl")
+    n = G.outward_normals(shell)
+    c = shell.mean(axis=1)
+    side = np.abs(n[:, 2]) < 0.5
+    cap = ~side
+    assert side.sum() > 0.5 * len(n)
+    # lateral faces point away from the axis, the end caps away from the middle
+    assert np.all(np.einsum("ij,ij->i", n[side, :2], c[side, :2]) > 0)
+    zmid = 0.5 * (shell[..., 2].min() + shell[..., 2].max())
+    assert np.all(n[cap, 2] * (c[cap, 2] - zmid) > 0)
+    opened = G.opened(shell, 0.0025)
+    r0 = np.hypot(shell[..., 0], shell[..., 1])
+    r1 = np.hypot(opened[..., 0], opened[..., 1])
+    on_side = r0 > 1e-9
+    assert np.allclose(r1[on_side] - r0[on_side], 0.0025, atol=1e-12)
+
+
+def test_bad_settings_fail_before_any_run(inputs, tmp_path):
+    with pytest.raises(ConfigError, match="output.restart_interval_s"):
+        quick_cfg(output={"force_interval_s": 0.005, "restart_interval_s": 0.0123})
+    with pytest.raises(ConfigError, match="opening.duration_s"):
+        quick_cfg(opening={"duration_s": 0.2512})
+    cfg = quick_cfg(scales={"quick": {"penetration": {"duration_s": 50.0}}})
+    with pytest.raises(ConfigError, match="penetration.duration_s"):
+        stages.plan(cfg, "burial", CASE, results=tmp_path, **inputs)
+    with pytest.raises(ConfigError, match="penetration.speed_m_s"):
+        quick_cfg(penetration={"speed_m_s": -1.0})
+    cfg = quick_cfg(burial={"method": "push", "tip_depth_m": 0.0123})
+    with pytest.raises(ConfigError, match="burial.tip_depth_m"):
+        stages.plan(cfg, "burial", CASE, results=tmp_path, **inputs)
+    assert not any(tmp_path.rglob("*.restart"))
+
+
+# --------------------------------------------------------------------------- engine runs
+
+
+@pytest.mark.engine
+@pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
+def test_no_particles_no_forces(inputs, tmp_path):
+    cfg = quick_cfg()
+    path = stages.run(cfg, "penetration", CASE, results=tmp_path, duration_s=0.05, no_particles=True, **inputs)
+    f = F.read_csv(path)
+    assert len(f["time_s"]) == 11
+    for col in ("foot_force_N", "tip_resistance_kPa", "shell_force_N", "expansion_force_N"):
+        assert np.all(f[col] == 0.0), col
+    raw = F.read_raw(tmp_path / CASE / "penetration" / "forces_raw.0.txt")
+    assert np.all(raw[:, 2:8] == 0.0)
+
+
+@pytest.mark.engine
+@pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
+def test_every_stage_writes_its_files(quick_study):
+    for stage in stages.STAGES:
+        d = quick_study["dir"] / stage
+        for name in ("forces.csv", "final.restart", "particles_end.dump", "contacts_end.dump",
+                     "wall_contacts_end.dump", "shell_end.stl", "foot_end.stl", "stage_report.json"):
+            assert (d / name).exists(), f"{stage}/{name}"
+        f = quick_study[stage]
+        for col in F.CSV_COLUMNS:
+            assert col in f and np.all(np.isfinite(f[col])), f"{stage}: {col}"
+        head = (d / "particles_end.dump").read_text().splitlines()[8]
+        assert head.split()[2:] == ["id", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz",
+                                    "radius", "c_disp[1]", "c_disp[2]", "c_disp[3]"]
+        assert not list((d / "restart").glob("*.restart")), "resume points are removed after success"
+
+
+@pytest.mark.engine
+@pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
+def test_dump_sums_equal_the_mesh_stress_fix(quick_study):
+    """foot/shell forces of forces.csv (summed from the contact dump) equal the
+    forces fix mesh/surface/stress reports (ave/time file), except at a run's
+    set-up step where the fix reports 0."""
+    for stage in ("penetration", "opening", "uplift"):
+        raw = F.read_raw(quick_study["dir"] / stage / "forces_raw.0.txt")
+        f = quick_study[stage]
+        rows = raw[:, 0] > 0
+        assert np.allclose(f["foot_force_N"][rows], raw[rows, 7], rtol=1e-5, atol=1e-6), stage
+        assert np.allclose(f["shell_force_N"][rows], raw[rows, 4], rtol=1e-5, atol=1e-6), stage
+
+
+@pytest.mark.engine
+@pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
+def test_tip_resistance_grows_with_depth(quick_study):
+    f = quick_study["penetration"]
+    depth = f["tip_depth_m"]
+    inside = depth > 0.01   # past the first particle layers
+    slope = np.polyfit(depth[inside], f["tip_resistance_kPa"][inside], 1)[0]
+    assert slope > 0
+    w3 = G.bottom_diameter(MESHES / f"{CASE}_profile.csv")
+    assert np.allclose(f["tip_resistance_kPa"], f["foot_force_N"] / (math.pi * w3 ** 2 / 4) / 1000)
+    assert f["displacement_m"][-1] == pytest.approx(quick_study["cfg"]["penetration"]["speed_m_s"] * f["time_s"][-1])
+
+
+@pytest.mark.engine
+@pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
+def test_opening_expansion_force_grows_and_foot_unloads(quick_study):
+    o, b = quick_study["opening"], quick_study["burial"]
+    assert o["diameter_increment"][-1] == pytest.approx(0.2, rel=1e-6)
+    slope = np.polyfit(o["diameter_increment"], o["expansion_force_N"], 1)[0]
+    assert slope > 0
+    assert o["expansion_force_N"][-1] > o["expansion_force_N"][0]
+    n = max(3, len(o["time_s"]) // 10)
+    before = np.mean(b["foot_force_N"][-n:])
+    after = np.mean(o["foot_force_N"][-n:])
+    assert after < before
+
+
+@pytest.mark.engine
+@pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
+def test_uplift_makes_an_anchor(quick_study):
+    u = quick_study["uplift"]
+    fs = u["shell_force_N"]
+    n = max(3, len(fs) // 4)
+    assert np.mean(fs[-n:]) < fs[0]
+    assert np.mean(fs[-n:]) < 0
+    assert u["displacement_m"][-1] == pytest.approx(quick_study["cfg"]["uplift"]["speed_m_s"] * u["time_s"][-1])
+    assert np.allclose(u["diameter_increment"], 0.2)
+
+
+@pytest.mark.engine
+@pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
+def test_wished_in_place_burial_removes_every_overlap(inputs, tmp_path):
+    """burial.method remove: right after the removal (step 0) no particle touches
+    the penetrator, and some were removed; the penetrator sits at the set depth."""
+    cfg = quick_cfg(burial={"method": "remove", "tip_depth_m": 0.03, "settle_s": 0.005, "relax_s": 0.005})
+    path = stages.run(cfg, "burial", CASE, results=tmp_path, **inputs)
+    d = path.parent
+    walls = F.read_local_dump(d / "wall_contacts.0.dump")
+    assert walls[0].shape[0] == 0
+    assert __import__("json").loads((d / "stage_report.json").read_text())["particles_removed"] > 0
+    foot = G.read_stl(d / "foot_end.stl")
+    report = __import__("json").loads((SAMPLE / "sample_report.json").read_text())
+    assert foot[..., 2].min() == pytest.approx(report["surface_z_m"] - 0.03, abs=1e-9)
+
+
+SHORT = 0.1   # s of penetration for the reproducibility and resume tests (1 cm)
+
+
+@pytest.mark.engine
+@pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
+def test_runs_are_reproducible(inputs, tmp_path):
+    cfg = quick_cfg()
+    a = F.read_csv(stages.run(cfg, "penetration", CASE, results=tmp_path / "a", duration_s=SHORT, **inputs))
+    b = F.read_csv(stages.run(cfg, "penetration", CASE, results=tmp_path / "b", duration_s=SHORT, **inputs))
+    assert np.max(np.abs(a["foot_force_N"])) > 0   # the tip met the sand
+    for col in F.CSV_COLUMNS:
+        assert np.allclose(a[col], b[col], rtol=1e-9, atol=1e-9), col
+
+
+@pytest.mark.engine
+@pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
+def test_interrupted_run_resumes_from_its_restart(inputs, tmp_path):
+    cfg = quick_cfg(output={"restart_interval_s": 0.04})
+    full = F.read_csv(stages.run(cfg, "penetration", CASE, results=tmp_path / "full", duration_s=SHORT, **inputs))
+    res = tmp_path / "cut"
+    # interrupted at 0.06 s: the last restart is at 0.04 s, 0.02 s are redone
+    assert stages.run(cfg, "penetration", CASE, results=res, duration_s=SHORT, stop_at_s=0.06, **inputs) is None
+    rundir = res / CASE / "penetration"
+    assert not (rundir / "forces.csv").exists()
+    assert stages.latest_restart(rundir, "penetration")[0] == round(0.04 / stages.plan(
+        cfg, "penetration", CASE, results=res, duration_s=SHORT, **inputs).variables["dt"])
+    cut = F.read_csv(stages.run(cfg, "penetration", CASE, results=res, duration_s=SHORT, **inputs))
+    state = __import__("json").loads((rundir / "stage_report.json").read_text())
+    assert [a["start_step"] > 0 for a in state["attempts"]] == [False, True]
+    assert np.array_equal(full["time_s"], cut["time_s"])
+    for col in ("foot_force_N", "shell_force_N", "expansion_force_N"):
+        scale = max(np.max(np.abs(full[col])), 1e-9)
+        assert np.max(np.abs(full[col] - cut[col])) <= 0.02 * scale + 1e-9, col
+    # before the restart point the rows are the first attempt's, identical
+    early = full["time_s"] <= 0.04 + 1e-12
+    assert np.allclose(full["foot_force_N"][early], cut["foot_force_N"][early], rtol=1e-9, atol=1e-9)
