@@ -156,7 +156,7 @@ output:
 # Per-scale overrides, deep-merged over everything above.
 scales:
   quick:
-    penetration: {duration_s: 0.8}   # 8 cm (the quick bed is 0.2 m deep, CI is short)
+    penetration: {duration_s: 1.0}   # 10 cm (the quick bed is 0.2 m deep, CI is short)
     study: {mass_scaling: 100}       # timestep x 10 (rho s v_p^2 = 2.7 kPa at 10 cm/s)
     sample:                          # CI bed: 2,000 coarse particles, narrow chamber (warns), ~2-3 min
       particles: 2000

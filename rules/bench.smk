@@ -1,1 +1,31 @@
-# Stage: bench (rules to come)
+# Stage: benchmarks. Speed is measured here, never in tests: each script
+# prints a table (kept in results/bench/).
+
+
+rule bench_engine:
+    input:
+        ENGINE,
+        script="benchmarks/bench_engine.py",
+    output:
+        "results/bench/engine.md",
+    log:
+        "results/bench/engine.log",
+    shell:
+        "python {input.script} --rounds 5 > {output}.part 2> {log} && mv {output}.part {output}"
+
+
+rule bench_dump_reader:
+    input:
+        script="benchmarks/bench_dump_reader.py",
+    output:
+        "results/bench/dump_reader.md",
+    log:
+        "results/bench/dump_reader.log",
+    shell:
+        "python {input.script} > {output}.part 2> {log} && mv {output}.part {output}"
+
+
+rule bench:
+    input:
+        "results/bench/engine.md",
+        "results/bench/dump_reader.md",

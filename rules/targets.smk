@@ -1,8 +1,23 @@
-# Named targets users and scripts rely on: all (default), paper, and the stage
-# targets defined in the stage rule files (engine, meshes, sample, calibrate,
+# Named targets users and scripts rely on: all (default), paper; the stage
+# targets live in the stage rule files (engine, meshes, sample, calibrate,
 # discrepancy, bench, report).
 
 
 rule all:
     input:
         f"{RESULTS}/summary.csv",
+        f"{RESULTS}/figures/fig4_tip_resistance.png",
+        f"{RESULTS}/figures/fig5_opening_uplift.png",
+        f"{RESULTS}/figures/fig6_displacement_field.png",
+        f"{RESULTS}/figures/fig7_force_chains.png",
+
+
+# The whole study at the paper's scale (343,125 particles: days of CPU time,
+# see README). Every rule takes its settings from the scale-resolved CFG, so
+# the paper scale is run as the same pipeline with scale=paper.
+rule paper:
+    log:
+        "results/paper/pipeline.log",
+    threads: workflow.cores
+    shell:
+        "snakemake --cores {threads} --nolock --config scale=paper -- all > {log} 2>&1"

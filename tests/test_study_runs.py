@@ -1,12 +1,13 @@
 """Study runs (issue 5): Set 1 direct penetration, Set 2 burial / opening / uplift.
 
-Real LIGGGHTS runs on the `quick` scale, written to a temporary folder (never
-into results/): one session fixture runs the quick study of case 1 once
-(penetration, burial, opening, uplift: about 1.2 s of simulated time) and the
-tests assert on its files; the zero-force, reproducibility and resume tests
-make their own shortened runs. They need the engine, the meshes and the quick
-bed; the fixture makes the missing ones with Snakemake (the engine is never
-built here: the tests skip without it).
+Real LIGGGHTS runs on the `quick` scale. One session fixture makes sure the
+pipeline's quick study of case 1 exists (results/quick/case1/{penetration,
+burial,opening,uplift}; Snakemake runs what is missing or stale, about 1.65 s of
+simulated time, nothing when the pipeline already ran) and the tests assert on
+its files; the zero-force, reproducibility, resume and burial tests make their
+own shortened runs in temporary folders. They need the engine, the meshes and
+the quick bed; Snakemake makes the missing ones (the engine is never built
+here: the tests skip without it).
 
 Tolerances, and why:
 - zero forces without particles: exactly 0 (no contact exists, nothing is summed);
@@ -65,8 +66,8 @@ def _ensure(paths) -> None:
     need = [p for p in paths if not p.exists()]
     if need:
         snake = REPO / ".venv" / "bin" / "snakemake"
-        subprocess.run([str(snake), "--cores", "2", "--config", "scale=quick", *[str(p.relative_to(REPO)) for p in need]],
-                       cwd=REPO, check=True)
+        subprocess.run([str(snake), *[str(p.relative_to(REPO)) for p in need], "--cores", "1", "--nolock",
+                        "--config", "scale=quick"], cwd=REPO, check=True)
 
 
 @pytest.fixture(scope="session")
@@ -84,14 +85,22 @@ def inputs(meshes):
 
 
 @pytest.fixture(scope="session")
-def quick_study(tmp_path_factory, inputs):
-    """The quick study of case 1, once per session: {stage: forces.csv columns}."""
+def quick_study(inputs):
+    """The quick study of case 1 as the pipeline makes it (results/quick/case1/...):
+    Snakemake runs the stages that are missing or out of date (nothing when the
+    pipeline already ran), then the tests read its files: {stage: forces.csv columns}."""
     cfg = quick_cfg()
-    res = tmp_path_factory.mktemp("study") / "quick"
-    out = {}
-    for stage in stages.STAGES:
-        path = stages.run(cfg, stage, CASE, results=res, **inputs)
-        out[stage] = F.read_csv(path)
+    res = REPO / "results" / "quick"
+    targets = [f"results/quick/{CASE}/{stage}/forces.csv" for stage in stages.STAGES]
+    if "BURROW_STUDY_SAMPLE" in os.environ:      # another bed: run the driver into a scratch folder
+        res = Path(os.environ.get("BURROW_STUDY_RESULTS", "/tmp/burrow_study_test")) / "quick"
+        for stage in stages.STAGES:
+            stages.run(cfg, stage, CASE, results=res, **inputs)
+    else:
+        snake = REPO / ".venv" / "bin" / "snakemake"
+        subprocess.run([str(snake), *targets, "--cores", "1", "--nolock", "--rerun-triggers", "mtime",
+                        "--config", "scale=quick"], cwd=REPO, check=True)
+    out = {stage: F.read_csv(res / CASE / stage / "forces.csv") for stage in stages.STAGES}
     out["dir"] = res / CASE
     out["cfg"] = cfg
     return out
