@@ -8,8 +8,10 @@ from burrow import config as burrow_config
 configfile: "config/config.yaml"
 
 
+
 try:
-    CFG = burrow_config.resolve(config)
+    # command-line --config values win over the scale preset (see burrow/config.py)
+    CFG = burrow_config.resolve(config, workflow.config_settings.config)
 except burrow_config.ConfigError as err:
     sys.exit(f"Configuration error (nothing was run):\n{err}")
 

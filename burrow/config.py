@@ -106,16 +106,33 @@ def register_check(fn: Callable[[dict], None]) -> Callable[[dict], None]:
     return fn
 
 
-def resolve(raw: dict, schema: dict | None = None) -> dict:
-    """Apply the scale preset, validate, fill defaults, run cross-field checks."""
-    raw = copy.deepcopy(raw)
+def _parse_cli(value):
+    """Command-line values may arrive as strings ('0', 'true'): read them as YAML."""
+    if isinstance(value, dict) or hasattr(value, "items"):
+        return {k: _parse_cli(v) for k, v in value.items()}
+    if isinstance(value, str):
+        try:
+            return yaml.safe_load(value)
+        except yaml.YAMLError:
+            return value
+    return value
+
+
+def resolve(raw: dict, overrides: dict | None = None, schema: dict | None = None) -> dict:
+    """Apply the scale preset, then the user's overrides; validate, fill defaults, check.
+
+    Precedence, lowest first: the configuration file, ``scales.<scale>`` of it,
+    the overrides (``snakemake --config``), so a command-line value always wins.
+    """
+    overrides = _parse_cli(dict(overrides or {}))
+    raw = deep_merge(raw, overrides)
     scale = raw.get("scale", "quick")
     scales = raw.get("scales", {})
     if not isinstance(scales, dict) or scale not in scales:
         raise ConfigError(
             f"invalid setting scale: {scale!r} (allowed: one of {', '.join(sorted(scales)) or 'none defined'})"
         )
-    cfg = deep_merge(raw, scales[scale])
+    cfg = deep_merge(deep_merge(raw, scales[scale]), overrides)
     schema = schema or load_schema()
     errors = sorted(_Validator(schema).iter_errors(cfg), key=lambda e: list(e.absolute_path))
     if errors:
@@ -130,4 +147,4 @@ def resolve(raw: dict, schema: dict | None = None) -> dict:
 
 def load(path: Path | str = DEFAULT_CONFIG, overrides: dict | None = None) -> dict:
     raw = yaml.safe_load(Path(path).read_text())
-    return resolve(deep_merge(raw, overrides or {}))
+    return resolve(raw, overrides)
