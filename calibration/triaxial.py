@@ -84,6 +84,10 @@ class TriaxialError(ValueError):
     """Bad input of a triaxial test: names the setting and the allowed range."""
 
 
+class TriaxialRunError(RuntimeError):
+    """A triaxial run that ran but failed physically (the specimen never reached sigma3)."""
+
+
 # ------------------------------------------------------------------ configuration
 _CFG: dict | None = None
 
@@ -485,6 +489,14 @@ def _run_into(rundir: Path, params: dict, sigma3_kPa: float, preset: dict, seed:
     }
     raw.to_csv(rundir / "shear_raw.csv", index=False)
     liggghts.atomic_write_text(rundir / "meta.json", json.dumps(meta, indent=1))
+    # a specimen that never reached sigma3 (e.g. a cohesion so strong that it collapses)
+    # is a failed test, not a curve: refuse it (it is not cached; the folder is kept)
+    if err > 0.25 or meta["void_ratio_consolidated"] < 0.2:
+        raise TriaxialRunError(
+            f"triaxial specimen did not consolidate to sigma3 = {sigma3_kPa} kPa: plate stress off by "
+            f"{100 * err:.0f} %, void ratio {meta['void_ratio_consolidated']:.3f} ({consol.strip()}); "
+            f"parameters {params}; run folder {rundir}"
+        )
     curve.to_csv(rundir / "curve.csv.part", index=False)
     os.replace(rundir / "curve.csv.part", rundir / "curve.csv")
     (rundir / "specimen.data").unlink()  # regenerated from the seed; keep the cache small

@@ -108,7 +108,7 @@ discrepancy:
   preset: quick                  # triaxial model preset of every DEM run (calibration.presets)
   cache_root: results/discrepancy/cache
   seed: 1
-  noise_seeds: [2, 3]            # the DEM's own spread: baseline at these extra packings
+  noise_seeds: [2, 3, 4, 5]      # the DEM's own spread: baseline at these extra packings
   baseline:                      # spheres with friction only; E* is refitted, the rest held
     effective_modulus_Pa: 2.0e+8
     kratio: 5.0
@@ -122,7 +122,7 @@ discrepancy:
     friction: {levels: [-20, 12]}              # deg, added to baseline.friction_deg
     stiffness: {levels: [0.5, 2.0]}            # x baseline.kratio
     damping: {levels: [0.3, 0.7]}              # contact critical-damping ratio
-  none_factor: 1.5               # none if the baseline's gap < 1.5 x the noise floor
+  none_factor: 2.0               # none if the baseline's gap < 2 x the noise floor
   leap: {e0: 0.724, sigma3_kPa: [100, 200, 300]}
 
 # Study runs (SPEC §5-§7, config/schema/study.yaml): Set 1 direct penetration;

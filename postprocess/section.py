@@ -91,10 +91,13 @@ def mesh_section(points: np.ndarray, triangles: np.ndarray, y0: float = 0.0) -> 
     """Cut a triangle mesh with the plane y = y0: (n, 2, 2) segments in (x, z)."""
     tri = points[triangles]                     # (m, 3, 3)
     d = tri[:, :, 1] - y0                       # signed distances of the corners
+    # a corner on the plane counts as the + side, so a triangle always has 0 or 2
+    # crossing edges, also when the mesh has nodes exactly at y = y0 (structured meshes do)
+    side = d >= 0
     segs = []
     for a, b in ((0, 1), (1, 2), (2, 0)):
         da, db = d[:, a], d[:, b]
-        cross = (da * db) < 0
+        cross = side[:, a] != side[:, b]
         t = np.where(cross, da / np.where(cross, da - db, 1.0), 0.0)
         p = tri[:, a] + t[:, None] * (tri[:, b] - tri[:, a])
         segs.append((cross, p[:, [0, 2]]))

@@ -399,7 +399,7 @@ def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_p
         "chamber_bottom_z_m": 0.0,
         "chamber_walls": "primitive: fix wall_side ... zcylinder R 0 0, fix wall_floor ... zplane 0, "
                          "fix wall_lid ... zplane chamber_height_m (type 2, model pfc/linear tangential history "
-                         "rolling_friction epsd2)",
+                         "rolling_friction rrlinear)",
         "chamber_shell_diameters": plan.summary()["chamber_shell_diameters"],
         "shell_diameter_m": plan.shell_diameter_m,
         "shell_diameter_source": plan.penetrator_source,
@@ -420,7 +420,7 @@ def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_p
         "rolling_friction": c["rolling_friction"],
         "normal_damping_ratio": c["normal_damping_ratio"],
         "shear_damping_ratio": c["shear_damping_ratio"],
-        "pair_style": "gran model pfc/linear tangential history rolling_friction epsd2",
+        "pair_style": "gran model pfc/linear tangential history rolling_friction rrlinear",
         # -- preparation history
         "deposition_friction_deg": best["friction_deg"],
         "deposition_trials": [{k: t[k] for k in ("friction_deg", "porosity_core", "porosity_bulk", "time_s")}

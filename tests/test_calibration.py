@@ -146,7 +146,9 @@ def test_recovers_known_friction_from_a_synthetic_target(tmp_path):
     res = cfit.fit({"friction_deg": [12, 35]}, {}, {100.0: target}, preset, n_evals=6, batch=2,
                    start=[{"friction_deg": 27.0}], workers=2, cache_root=tmp_path)
     got = res["best"]["params"]["friction_deg"]
+    tried = [(round(e["params"]["friction_deg"], 2), round(e["misfit"], 4)) for e in res["evaluations"]]
+    print(f"synthetic recovery: truth {truth}, fitted {got:.2f} deg; (friction, misfit) tried: {tried}")
     assert len(res["evaluations"]) == 6
-    assert abs(got - truth) <= 2.5, f"fitted {got:.2f} deg, truth {truth} deg"
+    assert abs(got - truth) <= 2.5, f"fitted {got:.2f} deg, truth {truth} deg; tried {tried}"
     assert res["best"]["misfit"] < res["evaluations"][0]["misfit"]  # better than the start (27 deg)
     assert math.isfinite(res["best"]["misfit"])

@@ -273,7 +273,7 @@ fix m1 all property/global effectiveModulus peratomtypepair 1 2e8
 fix m2 all property/global stiffnessRatio peratomtypepair 1 5
 fix m3 all property/global coefficientFriction peratomtypepair 1 0.5
 fix m4 all property/global coefficientRollingFriction peratomtypepair 1 0.7
-pair_style      gran model pfc/linear tangential history rolling_friction epsd2
+pair_style      gran model pfc/linear tangential history rolling_friction rrlinear
 pair_coeff      * *
 timestep        1e-7
 lattice         sc 0.004

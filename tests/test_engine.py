@@ -56,15 +56,16 @@ fix m2 all property/global stiffnessRatio peratomtypepair 2 {kratio} {kratio} {k
 fix m3 all property/global coefficientFriction peratomtypepair 2 {mu} {mu} {mu} {mu}
 fix m4 all property/global coefficientRollingFriction peratomtypepair 2 {mur} {mur} {mur} {mur}
 {extra_props}
-pair_style      gran model pfc/linear tangential history rolling_friction epsd2 {model_opts}
+pair_style      gran model pfc/linear tangential history rolling_friction {rolling} {model_opts}
 pair_coeff      * *
 timestep        {dt}
 """
 
 
 def run_deck(tmp_path: Path, body: str, *, procs: str = "1 1 1", ranks: int = 1, dt: float = 1e-7,
-             extra_props: str = "", model_opts: str = "", expect_fail: bool = False, **fmt) -> str:
-    deck = HEADER.format(procs=procs, emod=E_STAR, kratio=KRATIO, mu=MU, mur=MU_R, dt=dt,
+             extra_props: str = "", model_opts: str = "", rolling: str = "rrlinear", expect_fail: bool = False,
+             **fmt) -> str:
+    deck = HEADER.format(procs=procs, emod=E_STAR, kratio=KRATIO, mu=MU, mur=MU_R, dt=dt, rolling=rolling,
                          extra_props=extra_props, model_opts=model_opts) + body.format(**fmt)
     (tmp_path / "in.test").write_text(deck)
     cmd = [str(ENGINE), "-in", "in.test", "-log", "log.test"]
@@ -222,9 +223,10 @@ run             {steps}
 """
 
 
+@pytest.mark.parametrize("rolling", ["rrlinear", "epsd2"])
 @pytest.mark.parametrize("r1,r2", [(0.002, 0.002), (0.002, 0.003)])
-def test_rolling_moment_grows_with_kr_and_saturates(tmp_path, r1, r2):
-    """epsd2 with pfc/linear is PFC rrlinear: kr = ks Rbar^2, |M| <= mu_r Rbar |Fn|."""
+def test_rolling_moment_grows_with_kr_and_saturates(tmp_path, r1, r2, rolling):
+    """rrlinear (and stock epsd2) with pfc/linear: kr = ks Rbar^2, |M| <= mu_r Rbar |Fn|."""
     dt, w1 = 1e-7, 2.0
     overlap = 0.01 * min(r1, r2)
     # LIGGGHTS takes the contact point at R - overlap/2 from each centre
@@ -238,7 +240,7 @@ def test_rolling_moment_grows_with_kr_and_saturates(tmp_path, r1, r2):
     t_cap = m_max / (kr * (w1 - w2))
     steps = int(2.0 * t_cap / dt) // 10 * 10
     run_deck(tmp_path, ROLLING, x2=repr(r1 + r2 - overlap), d1=repr(2 * r1), d2=repr(2 * r2),
-             w1=w1, w2=w2, steps=steps, dt=dt)
+             w1=w1, w2=w2, steps=steps, dt=dt, rolling=rolling)
     frames = sorted(tmp_path.glob("atoms_*.dump"), key=lambda p: int(re.findall(r"\d+", p.name)[0]))
     t, m = [], []
     for p in frames:
@@ -254,6 +256,57 @@ def test_rolling_moment_grows_with_kr_and_saturates(tmp_path, r1, r2):
     late = t > 1.2 * t_cap
     assert late.sum() >= 3
     assert np.allclose(m[late], m_max, rtol=1e-6)
+
+
+ORBIT = """\
+create_atoms    1 single 0 0 0 units box
+create_atoms    1 single {x2} 0 0 units box
+set             atom 1 diameter {d} density 2650
+set             atom 2 diameter {d} density 2650
+velocity        all set 0 0 0 units box
+# phase 1: build a rolling moment about z (counter-rotation, no slip)
+set             atom 1 omegaz {w}
+set             atom 2 omegaz -{w}
+dump            d all custom {steps} atoms_*.dump id x y z tqx tqy tqz
+dump_modify     d format "%d %.15g %.15g %.15g %.15g %.15g %.15g"
+run             {steps}
+# phase 2: tilt the contact normal by 45 degrees towards the stored moment's
+# axis (z), with no relative rotation, then hold: a PFC moment stays in the new
+# contact plane; a stored moment that is never turned gets a component along
+# the normal, i.e. a twisting moment
+set             atom 1 omegaz 0
+set             atom 2 omegaz 0
+set             atom 2 x {xt} y 0 z {xt}
+undump          d
+dump            d2 all custom 1 phase2_*.dump id x y z tqx tqy tqz
+dump_modify     d2 format "%d %.15g %.15g %.15g %.15g %.15g %.15g"
+run             2
+"""
+
+
+@pytest.mark.parametrize("rolling,twist_expected", [("rrlinear", False), ("epsd2", True)])
+def test_rolling_moment_stays_in_the_contact_plane(tmp_path, rolling, twist_expected):
+    """Why rrlinear exists: epsd2 keeps the stored moment in the old frame, so a
+    turned contact gets a twisting moment along its normal (energy from nowhere)."""
+    r, w, dt = 0.002, 2.0, 1e-7
+    overlap = 0.01 * r
+    fn = kn_pair(r, r) * overlap
+    m_max = MU_R * (r / 2) * fn
+    steps = 200
+    xt = (2 * r - overlap) / math.sqrt(2)
+    run_deck(tmp_path, ORBIT, x2=repr(2 * r - overlap), xt=repr(xt), d=repr(2 * r), w=w, steps=steps, dt=dt,
+             rolling=rolling)
+    last = sorted(tmp_path.glob("phase2_*.dump"), key=lambda p: int(re.findall(r"\d+", p.name)[-1]))[-1]
+    d = read_local(last)
+    d = d[np.argsort(d[:, 0])]
+    normal = np.array([1.0, 0.0, 1.0]) / math.sqrt(2)  # the tilted contact normal
+    torque = d[0, 4:7]
+    twist = abs(torque @ normal)
+    assert np.linalg.norm(torque) > 1e-3 * m_max  # a moment is there
+    if twist_expected:
+        assert twist > 0.5 * np.linalg.norm(torque)  # 1/sqrt(2) of it
+    else:
+        assert twist < 1e-9 * m_max
 
 
 DAMPED_FALL = """\

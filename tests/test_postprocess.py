@@ -249,6 +249,22 @@ def test_mesh_section_of_a_tube(study):
     np.testing.assert_allclose([seg[:, :, 1].min(), seg[:, :, 1].max()], [0.02, 0.05])
 
 
+def test_mesh_section_with_nodes_on_the_plane():
+    """An octagonal tube with nodes exactly at y = 0 (as structured meshes have): both sides are cut."""
+    r, z0, z1, n = 0.0125, 0.02, 0.05, 8
+    ang = 2 * np.pi * np.arange(n) / n          # nodes at angle 0 and pi lie on y = 0
+    ring = np.column_stack([r * np.cos(ang), r * np.sin(ang)])
+    pts = np.vstack([np.column_stack([ring, np.full(n, z0)]), np.column_stack([ring, np.full(n, z1)])])
+    tri = np.array([t for k in range(n) for t in ((k, (k + 1) % n, n + (k + 1) % n), (k, n + (k + 1) % n, n + k))])
+    seg = section.mesh_section(pts, tri)
+    for x_side in (r, -r):
+        on = np.all(np.isclose(seg[:, :, 0], x_side, atol=1e-12), axis=1)
+        assert on.any(), f"no cut at x = {x_side}"
+        # the cut segments on that side span the tube's height
+        zs = seg[on][:, :, 1]
+        assert zs.min() == pytest.approx(z0) and zs.max() == pytest.approx(z1)
+
+
 def test_figures_are_written(study, tmp_path):
     import matplotlib.image as mpimg
 

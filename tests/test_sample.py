@@ -244,8 +244,8 @@ fix m4 all property/global coefficientRollingFriction peratomtypepair 2 {' '.joi
 pair_style {r['pair_style']}
 pair_coeff * *
 timestep {r['timestep_s']}
-fix ws all wall/gran model pfc/linear tangential history rolling_friction epsd2 primitive type 2 zcylinder {r['chamber_radius_m']} 0 0
-fix wf all wall/gran model pfc/linear tangential history rolling_friction epsd2 primitive type 2 zplane 0.0
+fix ws all wall/gran model pfc/linear tangential history rolling_friction rrlinear primitive type 2 zcylinder {r['chamber_radius_m']} 0 0
+fix wf all wall/gran model pfc/linear tangential history rolling_friction rrlinear primitive type 2 zplane 0.0
 fix integr all nve/sphere
 fix grav all gravity {r['gravity_m_s2']} vector 0 0 -1
 thermo_style custom step atoms ke

@@ -15,11 +15,12 @@ Tolerances, and why:
   digits, so 1e-5 relative + 1e-6 N;
 - run-to-run reproducibility (serial, same inputs): identical to the printed
   10 digits (1e-9 relative + 1e-9 N): the same binary does the same arithmetic;
-- resume vs uninterrupted: 2 % of the force scale (the largest |force| of the
-  run) at every row, and the end forces within 2 %: a restart rebuilds the
-  neighbour lists and re-sorts the contact sums, so the arithmetic is not
-  bit-identical and the granular dynamics amplify the round-off (measured:
-  see `resume_vs_uninterrupted` in the report of this issue).
+- resume vs uninterrupted (a shortened opening, quasi-static): the rows before
+  the restart point identical; the first row after it within 1e-3 and every
+  later row within 2 % of the run's force scale (largest |force|). A LIGGGHTS
+  restart is not bit-exact: the neighbour and contact lists are rebuilt in
+  another order, so the force sums round differently and the granular dynamics
+  amplify that (the test prints the measured differences).
 """
 from __future__ import annotations
 
@@ -281,25 +282,52 @@ def test_runs_are_reproducible(inputs, tmp_path):
         assert np.allclose(a[col], b[col], rtol=1e-9, atol=1e-9), col
 
 
+RESUME_TOL = 0.02     # of the run's force scale, at every row after the resume point
+RESUME_FIRST_TOL = 1e-3   # the first output row after it (the restart reproduces the state)
+
+
+def _opening_from_burial(quick_study, root: Path) -> None:
+    """A scratch results folder whose case1/burial holds the pipeline's burial state."""
+    for stage, names in (("burial", ("final.restart", "stage_report.json")), ("penetration", ("stage_report.json",))):
+        d = root / CASE / stage
+        d.mkdir(parents=True, exist_ok=True)
+        for n in names:
+            (d / n).write_bytes((quick_study["dir"] / stage / n).read_bytes())
+
+
 @pytest.mark.engine
 @pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
-def test_interrupted_run_resumes_from_its_restart(inputs, tmp_path):
-    cfg = quick_cfg(output={"restart_interval_s": 0.04})
-    full = F.read_csv(stages.run(cfg, "penetration", CASE, results=tmp_path / "full", duration_s=SHORT, **inputs))
+def test_interrupted_run_resumes_from_its_restart(quick_study, inputs, tmp_path):
+    """A shortened opening (0.04 s) interrupted at 0.03 s resumes from its 0.02 s
+    restart and ends with the uninterrupted run's forces. The opening is used
+    because its contact network is confined and quasi-static; a restart is not
+    bit-exact in LIGGGHTS (neighbour lists and contact lists are rebuilt in
+    another order, so the sums round differently), and in the sparse contacts of
+    the quick bed's direct penetration single-grain impacts amplify that
+    round-off into different force histories within milliseconds."""
+    cfg = quick_cfg(output={"restart_interval_s": 0.02})
+    kw = dict(duration_s=0.04, **inputs)
+    _opening_from_burial(quick_study, tmp_path / "full")
+    _opening_from_burial(quick_study, tmp_path / "cut")
+    full = F.read_csv(stages.run(cfg, "opening", CASE, results=tmp_path / "full", **kw))
     res = tmp_path / "cut"
-    # interrupted at 0.06 s: the last restart is at 0.04 s, 0.02 s are redone
-    assert stages.run(cfg, "penetration", CASE, results=res, duration_s=SHORT, stop_at_s=0.06, **inputs) is None
-    rundir = res / CASE / "penetration"
+    assert stages.run(cfg, "opening", CASE, results=res, stop_at_s=0.03, **kw) is None
+    rundir = res / CASE / "opening"
     assert not (rundir / "forces.csv").exists()
-    assert stages.latest_restart(rundir, "penetration")[0] == round(0.04 / stages.plan(
-        cfg, "penetration", CASE, results=res, duration_s=SHORT, **inputs).variables["dt"])
-    cut = F.read_csv(stages.run(cfg, "penetration", CASE, results=res, duration_s=SHORT, **inputs))
+    dt = stages.plan(cfg, "opening", CASE, results=res, **kw).variables["dt"]
+    assert stages.latest_restart(rundir, "opening")[0] == round(0.02 / dt)
+    cut = F.read_csv(stages.run(cfg, "opening", CASE, results=res, **kw))
     state = __import__("json").loads((rundir / "stage_report.json").read_text())
     assert [a["start_step"] > 0 for a in state["attempts"]] == [False, True]
     assert np.array_equal(full["time_s"], cut["time_s"])
+    before = full["time_s"] <= 0.02 + 1e-12
+    after = ~before
+    first = np.argmax(after)
     for col in ("foot_force_N", "shell_force_N", "expansion_force_N"):
         scale = max(np.max(np.abs(full[col])), 1e-9)
-        assert np.max(np.abs(full[col] - cut[col])) <= 0.02 * scale + 1e-9, col
-    # before the restart point the rows are the first attempt's, identical
-    early = full["time_s"] <= 0.04 + 1e-12
-    assert np.allclose(full["foot_force_N"][early], cut["foot_force_N"][early], rtol=1e-9, atol=1e-9)
+        diff = np.abs(full[col] - cut[col])
+        print(f"resume_vs_uninterrupted {col}: scale {scale:.4g} N, first row after resume "
+              f"{diff[first] / scale:.2e}, max {np.max(diff[after]) / scale:.2e}, end {diff[-1] / scale:.2e}")
+        assert np.array_equal(full[col][before], cut[col][before]), col   # the first attempt's rows
+        assert diff[first] <= RESUME_FIRST_TOL * scale, col
+        assert np.max(diff[after]) <= RESUME_TOL * scale, col

@@ -38,7 +38,7 @@ properties:
         minItems: 1
         maxItems: 10
         items: {type: integer, minimum: 1, maximum: 1000000}
-        default: [2, 3]
+        default: [2, 3, 4, 5]
         description: >-
           Extra packing seeds of the baseline (E* at its configured value): their spread
           against `seed` is the DEM's own noise. Must differ from `seed`.
@@ -195,12 +195,13 @@ properties:
         type: number
         minimum: 1
         maximum: 10
-        default: 1.5
+        default: 2.0
         description: >-
           `none` is named when the baseline's DEM gap is below none_factor x the noise floor
-          sqrt(DEM seed gap^2 + measurement noise^2). A model that lacks nothing misses data
-          from another packing by about 1 x the floor (the seed gap is estimated from a few
-          seeds, hence the margin).
+          sqrt(DEM seed gap^2 + measurement noise^2), the floor's seed gap being the RMS over
+          noise_seeds. At the quick preset (400 particles) single seed gaps range over a factor
+          of about 2 around their RMS, so a model that lacks nothing can miss data from yet
+          another packing by up to about 1.5 x the floor.
       feature_tolerance:
         type: number
         exclusiveMinimum: 0

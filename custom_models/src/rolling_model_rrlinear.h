@@ -1,0 +1,225 @@
+/* ----------------------------------------------------------------------
+   burrow-dem: PFC "rrlinear" rolling resistance.
+
+   Derived from LIGGGHTS' rolling_model_epsd2.h (GPL v2+, DCS Computing GmbH,
+   JKU Linz), with two changes that make it PFC's model:
+   - the stored rolling moment is rotated into the current contact plane
+     every step (its size kept), so no twisting moment builds up as the
+     contact normal turns;
+   - the cap uses the linear normal force kn * delta_n (no dashpot part).
+
+       kr = ks Rbar^2,   Rbar = R1 R2 / (R1 + R2)  (wall: R1)
+       M  <- proj(M) - kr * dtheta_b   (dtheta_b: relative rotation increment,
+                                         twisting part removed)
+       |M| <= mu_r Rbar kn delta_n
+
+   ks = sidata.kt comes from the normal model (pfc/linear: kn / kratio).
+   Property: coefficientRollingFriction (mu_r). Setting: torsionTorque (off).
+------------------------------------------------------------------------- */
+
+#ifdef ROLLING_MODEL
+
+ROLLING_MODEL(ROLLING_RRLINEAR,rrlinear,20)
+
+#else
+
+#ifndef ROLLING_MODEL_RRLINEAR_H_
+#define ROLLING_MODEL_RRLINEAR_H_
+
+#include "contact_models.h"
+#include "rolling_model_base.h"
+#include <algorithm>
+#include <cmath>
+#include "domain.h"
+#include "math_extra_liggghts.h"
+
+namespace LIGGGHTS {
+namespace ContactModels
+{
+  using namespace LAMMPS_NS;
+
+  template<>
+  class RollingModel<ROLLING_RRLINEAR> : public RollingModelBase
+  {
+  public:
+    RollingModel(class LAMMPS * lmp, IContactHistorySetup * hsetup,class ContactModelBase * c) :
+        RollingModelBase(lmp, hsetup, c), coeffRollFrict(NULL)
+    {
+      history_offset = hsetup->add_history_value("rr_momentx", "1");
+      hsetup->add_history_value("rr_momenty", "1");
+      hsetup->add_history_value("rr_momentz", "1");
+      
+    }
+
+    void registerSettings(Settings& settings)
+    {
+       settings.registerOnOff("torsionTorque", torsion_torque, false);
+    }
+
+    inline void postSettings(IContactHistorySetup * hsetup, ContactModelBase *cmb)
+    {}
+
+    void connectToProperties(PropertyRegistry & registry) {
+      registry.registerProperty("coeffRollFrict", &MODEL_PARAMS::createCoeffRollFrict);
+      registry.connect("coeffRollFrict", coeffRollFrict,"rolling_model rrlinear");
+
+      // error checks on coarsegraining
+      if(force->cg_active())
+        error->cg(FLERR,"rolling model rrlinear");
+    }
+
+    void surfacesIntersect(SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces) 
+    {
+      double r_torque[3];
+      vectorZeroize3D(r_torque);
+
+      if(sidata.contact_flags) *sidata.contact_flags |= CONTACT_ROLLING_MODEL;
+
+      const double radi = sidata.radi;
+      const double radj = sidata.radj;
+      double reff=sidata.is_wall ? radi : (radi*radj/(radi+radj));
+
+#ifdef SUPERQUADRIC_ACTIVE_FLAG
+      if(sidata.is_non_spherical && atom->superquadric_flag)
+        reff = sidata.reff;
+#endif
+
+      if(sidata.is_wall) {
+        const double wr1 = sidata.wr1;
+        const double wr2 = sidata.wr2;
+        const double wr3 = sidata.wr3;
+
+        calcRollTorque(r_torque,sidata,reff,wr1,wr2,wr3);
+
+      } else {
+        double wr_roll[3];
+
+        const int i = sidata.i;
+        const int j = sidata.j;
+
+        const double * const * const omega = atom->omega;
+
+        // relative rotational velocity
+        vectorSubtract3D(omega[i],omega[j],wr_roll);
+
+        calcRollTorque(r_torque,sidata,reff,wr_roll[0],wr_roll[1],wr_roll[2]);
+
+      }
+
+      i_forces.delta_torque[0] -= r_torque[0];
+      i_forces.delta_torque[1] -= r_torque[1];
+      i_forces.delta_torque[2] -= r_torque[2];
+      j_forces.delta_torque[0] += r_torque[0];
+      j_forces.delta_torque[1] += r_torque[1];
+      j_forces.delta_torque[2] += r_torque[2];
+    }
+
+    void surfacesClose(SurfacesCloseData & scdata, ForceData&, ForceData&)
+    {
+      if(scdata.contact_flags) *scdata.contact_flags &= ~CONTACT_ROLLING_MODEL;
+      double * const c_history = &scdata.contact_history[history_offset];
+      c_history[0] = 0.0; // this is the r_torque_old
+      c_history[1] = 0.0; // this is the r_torque_old
+      c_history[2] = 0.0; // this is the r_torque_old
+    }
+
+    void beginPass(SurfacesIntersectData&, ForceData&, ForceData&){}
+    void endPass(SurfacesIntersectData&, ForceData&, ForceData&){}
+
+  private:
+    double ** coeffRollFrict;
+    int history_offset;
+    bool torsion_torque;
+
+    inline void calcRollTorque(double (&r_torque)[3],const SurfacesIntersectData & sidata,double reff,double wr1,double wr2,double wr3) {
+
+      double wr_tot[3], dr_torque[3];
+
+      const double enx = sidata.en[0];
+      const double eny = sidata.en[1];
+      const double enz = sidata.en[2];
+
+      const double dt = update->dt; 
+
+      double * const c_history = &sidata.contact_history[history_offset]; // requires Style::TANGENTIAL == TANGENTIAL_HISTORY
+      const double rmu= coeffRollFrict[sidata.itype][sidata.jtype];
+
+      if(torsion_torque) {
+        // use full relative rotation for rolling torque
+        wr_tot[0] = wr1;
+        wr_tot[1] = wr2;
+        wr_tot[2] = wr3;
+      } else {
+        // remove normal (torsion) part of relative rotation
+        // use only tangential parts for rolling torque
+        double wr_n[3];
+        const double wr_dot_delta = wr1*enx+ wr2*eny + wr3*enz;
+        wr_n[0] = enx * wr_dot_delta;
+        wr_n[1] = eny * wr_dot_delta;
+        wr_n[2] = enz * wr_dot_delta;
+        wr_tot[0] = wr1 - wr_n[0]; // wr_t[0];
+        wr_tot[1] = wr2 - wr_n[1]; // wr_t[1];
+        wr_tot[2] = wr3 - wr_n[2]; // wr_t[2];
+      }
+
+      // spring (reff depends on wall-particle or particle-particle contact)
+      const double kr = sidata.kt*reff*reff; 
+
+      vectorScalarMult3D(wr_tot,dt*kr,dr_torque);
+
+      // PFC rrlinear: the stored moment is kept in the current contact plane.
+      // Without this, as the contact normal turns, the stored moment gains a
+      // component along the normal: a twisting torque that nothing dissipates
+      // (it spins grains up). Rotate it back into the plane, keeping its size.
+      double m_old[3] = {c_history[0], c_history[1], c_history[2]};
+      const double m_old_mag = vectorMag3D(m_old);
+      const double m_dot_n = m_old[0]*enx + m_old[1]*eny + m_old[2]*enz;
+      m_old[0] -= m_dot_n*enx;
+      m_old[1] -= m_dot_n*eny;
+      m_old[2] -= m_dot_n*enz;
+      const double m_plane_mag = vectorMag3D(m_old);
+      if (m_plane_mag > 0.0) {
+        const double keep = m_old_mag / m_plane_mag;
+        m_old[0] *= keep;
+        m_old[1] *= keep;
+        m_old[2] *= keep;
+      }
+      r_torque[0] = m_old[0] + dr_torque[0];
+      r_torque[1] = m_old[1] + dr_torque[1];
+      r_torque[2] = m_old[2] + dr_torque[2];
+
+      // limit max. torque
+      const double r_torque_mag = vectorMag3D(r_torque);
+      // cap with the linear (spring) part of the normal force, as PFC does:
+      // a contact dashpot (criticalDamping on) does not raise the cap
+      const double r_torque_max = fabs(sidata.kn*sidata.deltan)*reff*rmu;
+      if(r_torque_mag > r_torque_max)
+      {
+        //printf("[%d] %e > %e\n", update->ntimestep, r_torque_mag, r_torque_max);
+        const double factor = r_torque_max / r_torque_mag;
+
+        r_torque[0] *= factor;
+        r_torque[1] *= factor;
+        r_torque[2] *= factor;
+
+      } else {
+        // nothing to do
+      }
+
+      const bool update_history = sidata.computeflag && sidata.shearupdate;
+      if (update_history)
+      {
+          // save rolling torque due to spring
+          c_history[0] = r_torque[0];
+          c_history[1] = r_torque[1];
+          c_history[2] = r_torque[2];
+      }
+
+      // dashpot only for the original epsd model
+
+    }
+  };
+}
+}
+#endif // ROLLING_MODEL_RRLINEAR_H_
+#endif
