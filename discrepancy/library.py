@@ -90,8 +90,8 @@ EFFECTS: dict[str, Effect] = {e.name: e for e in [
     Effect(
         "rolling_resistance", "rolling_friction", "-",
         "Grain shape. Angular, elongated grains resist rolling; spheres roll freely. "
-        "A rolling moment capped at mu_r Rbar |Fn| (epsd2) stands for shape: it raises the "
-        "peak strength and the dilatancy strongly, the residual strength less.",
+        "A rolling moment capped at mu_r Rbar |Fn| (the deck's rolling-resistance law, PFC "
+        "rrlinear) stands for shape: it raises the peak strength and the dilatancy strongly.",
         theta_off=lambda b: 0.0, apply=_set("rolling_friction"),
     ),
     Effect(

@@ -29,3 +29,18 @@ rule bench:
     input:
         "results/bench/engine.md",
         "results/bench/dump_reader.md",
+        "results/bench/pipeline.md",
+
+
+# The pipeline's own overhead, measured on the latest Snakemake run of the study
+# (`python benchmarks/bench_pipeline.py --run` reruns it on 1 core first).
+rule bench_pipeline:
+    input:
+        rules.all.input,
+        script="benchmarks/bench_pipeline.py",
+    output:
+        "results/bench/pipeline.md",
+    log:
+        "results/bench/pipeline.log",
+    shell:
+        "python {input.script} > {output}.part 2> {log} && mv {output}.part {output}"

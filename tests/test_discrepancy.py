@@ -5,10 +5,11 @@ model at the quick preset: discrepancy.make_synthetic makes three datasets
 (rolling resistance hidden, a change of friction hidden, and the baseline
 itself), each with measurement noise; the workflow is then given each with the
 effect off. All three share one design of DEM runs (cached by parameters), so
-the module costs the design once (30 runs at 2 confining stresses), the 6
-synthetic runs and up to 12 verification runs: about 12 minutes on 2 cores
-(measured: see the closing report). Set BURROW_DISCREPANCY_CACHE to a folder to
-keep the DEM cache between sessions.
+the module costs the design once (34 runs at 2 confining stresses), the 6
+synthetic runs and up to 12 verification runs. Measured uncached: 9 min 18 s
+with one DEM run at a time on a busy 2-core machine (BURROW_DISCREPANCY_WORKERS=1);
+CI runs two at a time. Set BURROW_DISCREPANCY_CACHE to a folder to keep the DEM
+cache between sessions (the snakemake test then reuses it).
 """
 from __future__ import annotations
 
@@ -197,8 +198,9 @@ def test_snakemake_interface(workspace, tmp_path):
     rep, _, csv = _report(workspace, "null")
     data = tmp_path / "synthetic_null_smk.csv"
     shutil.copyfile(csv, data)
-    smk = [sys.executable, "-m", "snakemake", "--cores", str(WORKERS), "discrepancy", "--config",
-           f"measured={data}", f"discrepancy={{cache_root: {workspace['dcfg']['cache_root']}}}"]
+    # --rerun-triggers mtime: a change of the engine rule's metadata alone must not rebuild it here
+    smk = [sys.executable, "-m", "snakemake", "--cores", str(WORKERS), "discrepancy", "--rerun-triggers", "mtime",
+           "--config", f"measured={data}", f"discrepancy={{cache_root: {workspace['dcfg']['cache_root']}}}"]
     dry = subprocess.run(smk + ["-n"], cwd=REPO, capture_output=True, text=True)
     assert dry.returncode == 0, dry.stdout + dry.stderr
     if "rule engine:" in dry.stdout:

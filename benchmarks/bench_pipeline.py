@@ -1,0 +1,123 @@
+"""The pipeline's own overhead (Snakemake plus Python) as a share of the study's wall time.
+
+Reads a Snakemake log of a study run (per-job start and finish times) and the
+LIGGGHTS logs that run wrote ("Total wall time" of every engine run), and prints
+a table: total wall time, the time inside the engine, the rest (Snakemake's DAG
+and scheduling, the Python drivers, meshing, post-processing) and its share,
+with a per-rule breakdown.
+
+    python benchmarks/bench_pipeline.py --run          # rerun the quick study (--forceall, 1 core), then measure
+    python benchmarks/bench_pipeline.py [--log FILE]   # measure an earlier run (default: the latest log with 'all')
+
+Run it with --cores 1 runs (the default of --run) so that job times add up to
+the wall time; under parallel jobs the shares are per job-second instead.
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import subprocess
+import sys
+from collections import defaultdict
+from datetime import datetime
+from pathlib import Path
+
+from burrow import REPO
+
+STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
+RULE = re.compile(r"^(?:local)?rule (\S+):$")
+JOBID = re.compile(r"^\s+jobid: (\d+)$")
+FINISHED = re.compile(r"^Finished jobid: (\d+) \(Rule: (\S+)\)$")
+WALL = re.compile(r"^Total wall time: (\d+):(\d\d):(\d\d)$", re.M)
+
+
+def parse_log(path: Path) -> tuple[datetime, datetime, dict[int, tuple[str, datetime, datetime]]]:
+    start: dict[int, tuple[str, datetime]] = {}
+    jobs: dict[int, tuple[str, datetime, datetime]] = {}
+    stamp = first = last = None
+    rule = None
+    for line in path.read_text().splitlines():
+        m = STAMP.match(line)
+        if m:
+            stamp = datetime.strptime(m.group(1), "%a %b %d %H:%M:%S %Y")
+            first = first or stamp
+            last = stamp
+            continue
+        m = RULE.match(line)
+        if m:
+            rule = m.group(1)
+            continue
+        m = JOBID.match(line)
+        if m and rule and stamp:
+            start[int(m.group(1))] = (rule, stamp)
+            rule = None
+            continue
+        m = FINISHED.match(line)
+        if m and stamp:
+            jid = int(m.group(1))
+            if jid in start:
+                jobs[jid] = (start[jid][0], start[jid][1], stamp)
+    if not first:
+        sys.exit(f"{path}: not a Snakemake log with job timestamps")
+    return first, last, jobs
+
+
+def engine_seconds(results: Path, t0: datetime, t1: datetime) -> float:
+    total = 0.0
+    for log in results.rglob("log*.liggghts"):
+        mtime = datetime.fromtimestamp(log.stat().st_mtime)
+        if t0.timestamp() - 1 <= mtime.timestamp() <= t1.timestamp() + 1:
+            for h, m, s in WALL.findall(log.read_text(errors="replace")):
+                total += int(h) * 3600 + int(m) * 60 + int(s)
+    return total
+
+
+def latest_log() -> Path:
+    logs = sorted((REPO / ".snakemake" / "log").glob("*.snakemake.log"))
+    for log in reversed(logs):
+        head = log.read_text(errors="replace")[:2000]
+        if re.search(r"Command: .*snakemake.*(\ball\b|--forceall)", head) or "Command: " in head and " -- " not in head:
+            return log
+    sys.exit("no Snakemake log found: run the study first, or use --run")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--run", action="store_true", help="rerun the quick study first (snakemake --forceall --cores 1 all)")
+    ap.add_argument("--log", type=Path, default=None)
+    ap.add_argument("--scale", default="quick")
+    args = ap.parse_args(argv)
+    if args.run:
+        before = set((REPO / ".snakemake" / "log").glob("*.snakemake.log"))
+        subprocess.run([str(Path(sys.executable).with_name("snakemake")), "--cores", "1", "--forceall",
+                        "--config", f"scale={args.scale}", "--", "all"], cwd=REPO, check=True)
+        new = sorted(set((REPO / ".snakemake" / "log").glob("*.snakemake.log")) - before)
+        args.log = new[-1]
+    log = (args.log or latest_log()).resolve()
+    t0, t1, jobs = parse_log(log)
+    wall = (t1 - t0).total_seconds()
+    engine = engine_seconds(REPO / "results", t0, t1)
+    per_rule: dict[str, float] = defaultdict(float)
+    for rule, a, b in jobs.values():
+        per_rule[rule] += (b - a).total_seconds()
+    job_sum = sum(per_rule.values())
+    print(f"Snakemake log: {log.relative_to(REPO)}  ({len(jobs)} jobs)")
+    print()
+    print("| part | seconds | share of wall time |")
+    print("|---|---|---|")
+    print(f"| whole run (first to last job) | {wall:.0f} | 100 % |")
+    print(f"| inside LIGGGHTS (sum of 'Total wall time') | {engine:.0f} | {100 * engine / max(wall, 1):.1f} % |")
+    rest = max(wall - engine, 0.0)
+    print(f"| Snakemake + Python (the rest) | {rest:.0f} | {100 * rest / max(wall, 1):.1f} % |")
+    print(f"| of which outside any job (DAG, scheduling) | {max(wall - job_sum, 0):.0f} | "
+          f"{100 * max(wall - job_sum, 0) / max(wall, 1):.1f} % |")
+    print()
+    print("| rule | job seconds |")
+    print("|---|---|")
+    for rule, sec in sorted(per_rule.items(), key=lambda kv: -kv[1]):
+        print(f"| {rule} | {sec:.0f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
