@@ -101,6 +101,7 @@ def markdown(rep: dict) -> str:
     L.append(f"- noise floor {nz['floor']:.4f} = sqrt(DEM seed-to-seed gap {nz['dem_seed_gap']:.4f}^2 + "
              f"measurement noise {nz['measurement']['gap']:.4f}^2); `none` if the baseline's gap is below "
              f"{rep['none_factor']} x the floor")
+    L.append(f"- verdict: {rep['verdict_note']}")
     if rep["none_reasons"]:
         L.append("- why `none`: " + "; ".join(rep["none_reasons"]))
     ru = rep.get("runner_up")
@@ -112,17 +113,20 @@ def markdown(rep: dict) -> str:
              f"{rep['feature_tolerance']:.0%}: {', '.join(rep['features_remaining']) or '-'}")
     L.append("")
     L.append("## Ranking\n")
-    L.append("| rank | candidate | params | gap (surrogate) | gap (DEM) | cv gap | BIC | ΔBIC vs baseline | at design bound |")
-    L.append("|---|---|---|---|---|---|---|---|---|")
+    L.append("Ranked by the BIC of the DEM runs where a candidate was run by DEM, then by the surrogate BIC.\n")
+    L.append("| rank | candidate | params | gap (surrogate) | gap (DEM) | cv gap | BIC (surrogate) | ΔBIC vs baseline | BIC (DEM) | at design bound |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|")
     b = rep["baseline"]
     for i, c in enumerate(rep["ranking"], 1):
         L.append(f"| {i} | `{c['name']}` | {_fmt_params(c['parameters'])} | {c['gap']:.4f} | "
                  f"{'' if c['gap_dem'] is None else format(c['gap_dem'], '.4f')} | "
                  f"{'' if c['cv_gap'] is None else format(c['cv_gap'], '.4f')} | {c['score']:.1f} | "
-                 f"{c['delta_score_vs_baseline']:.1f} | {'yes' if c['at_bound'] else ''} |")
+                 f"{c['delta_score_vs_baseline']:.1f} | "
+                 f"{'' if c.get('score_dem') is None else format(c['score_dem'], '.1f')} | "
+                 f"{'yes' if c['at_bound'] else ''} |")
     L.append(f"| - | baseline | {_fmt_params(b['parameters'])} | {b['gap']:.4f} | {rep['gap_before']:.4f} | "
              f"{'' if b['cv_gap'] is None else format(b['cv_gap'], '.4f')} | {b['score']:.1f} | 0 | "
-             f"{'yes' if b['at_bound'] else ''} |")
+             f"{rep['baseline_score_dem']:.1f} | {'yes' if b['at_bound'] else ''} |")
     L.append("")
     L.append("## Features (relative error, RMS over tests)\n")
     L.append("| feature | before | after |")

@@ -21,10 +21,14 @@ once by :func:`run_all`):
 3. :func:`verify_jobs` -- the baseline, the winner and the runner-up at their
    fitted parameters are run with DEM: ``gap_before`` and ``gap_after`` are
    these DEM gaps, never surrogate values.
-4. :func:`verdict` -- the named effect is the lowest-BIC candidate, or
-   ``none`` when the baseline's DEM gap is within ``none_factor`` times the
-   noise floor sqrt(seed_gap^2 + measurement_gap^2), when no candidate beats
-   the baseline's BIC, or when the winner's DEM run does not shrink the gap.
+4. :func:`verdict` -- the named effect is the lowest-BIC candidate (among
+   those run by DEM, by the BIC of their DEM residuals), or ``none`` when the
+   baseline's DEM gap is within ``none_factor`` times the noise floor
+   sqrt(seed_gap^2 + measurement_gap^2), when no candidate beats the
+   baseline's BIC, or when the winner's DEM run does not shrink the gap.
+   ``verdict_note`` and ``improvement_within_noise`` say when the named
+   effect shrinks the gap by less than the noise floor: then the gap is real
+   but no single effect of the library closes it.
 """
 from __future__ import annotations
 
@@ -360,21 +364,29 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
                 "features": feats.reset_index().to_dict(orient="records")}
 
     before = evaluate("baseline")
-    best = fitres["candidates"][0]
-    runner = fitres["candidates"][1] if len(fitres["candidates"]) > 1 else None
-    best_eval = evaluate(best["name"])
-    runner_eval = evaluate(runner["name"]) if runner is not None and runner["name"] in curves else None
+    n = int(fitres["n_residuals"])
+    # the surrogate preselects; among the candidates run by DEM the DEM BIC decides
+    evals = {c["name"]: evaluate(c["name"]) for c in fitres["candidates"] if c["name"] in curves}
+    dem_score = {name: _bic(n * e["gap"] ** 2, n, 2) for name, e in evals.items()}
+    dem_score["baseline"] = _bic(n * before["gap"] ** 2, n, 1)
+    order = sorted(fitres["candidates"], key=lambda c: (c["name"] not in evals,
+                                                        dem_score.get(c["name"], c["score"])))
+    best, runner = order[0], (order[1] if len(order) > 1 else None)
+    best_eval = evals[best["name"]]
     floor = fitres["noise"]["floor"]
+    explained = math.sqrt(max(0.0, before["gap"] ** 2 - best_eval["gap"] ** 2))
     reasons = []
     if before["gap"] <= dcfg["none_factor"] * floor:
         reasons.append(f"the baseline's gap {before['gap']:.4f} is within {dcfg['none_factor']} x the noise "
                        f"floor {floor:.4f}")
-    if best["score"] >= fitres["baseline"]["score"]:
+    if fitres["candidates"][0]["score"] >= fitres["baseline"]["score"] or \
+            dem_score[best["name"]] >= dem_score["baseline"]:
         reasons.append(f"no candidate lowers the {fitres['criterion']} of the baseline")
     if best_eval["gap"] >= before["gap"]:
         reasons.append(f"the DEM run of the best candidate ({best['name']}) does not shrink the gap "
                        f"({best_eval['gap']:.4f} >= {before['gap']:.4f})")
     named = "none" if reasons else best["name"]
+    within_noise = before["gap"] <= dcfg["none_factor"] * floor
     after = before if named == "none" else best_eval
     fixed, remaining = [], []
     for f in F.FEATURES:
@@ -383,14 +395,33 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
             fixed.append(f)
         if a > dcfg["feature_tolerance"]:
             remaining.append(f)
-    verified = {"baseline": before["gap"], best["name"]: best_eval["gap"]}
-    if runner_eval is not None:
-        verified[runner["name"]] = runner_eval["gap"]
+    verified = {"baseline": before["gap"], **{k: e["gap"] for k, e in evals.items()}}
     ranking = []
-    for c in fitres["candidates"]:
+    for c in order:
         ranking.append({k: c[k] for k in ("name", "gap", "score", "n_params", "parameters", "cv_gap",
                                           "delta_score_vs_baseline", "at_bound")}
-                       | {"gap_dem": verified.get(c["name"])})
+                       | {"gap_dem": verified.get(c["name"]),
+                          "score_dem": dem_score.get(c["name"]) if c["name"] in evals else None})
+
+    def margin(a, b):
+        if a["name"] in evals and b["name"] in evals:
+            return dem_score[b["name"]] - dem_score[a["name"]]
+        return b["score"] - a["score"]
+
+    small = before["gap"] - best_eval["gap"] <= floor
+    if named != "none" and not small:
+        note = f"{named} explains the gap: {before['gap']:.4f} -> {after['gap']:.4f}"
+    elif named != "none":
+        note = (f"{named} explains the gap best, but it shrinks it by {before['gap'] - after['gap']:.4f} only, "
+                f"less than the noise floor {floor:.4f} (another packing could move the gap as much): the gap "
+                f"({before['gap']:.4f}, {before['gap'] / floor:.1f} x the floor) remains, and no single effect "
+                "of the library closes it")
+    elif within_noise:
+        note = "nothing is missing: the baseline's gap is within the noise"
+    else:
+        note = (f"the gap ({before['gap']:.4f}, {before['gap'] / floor:.1f} x the noise floor) is real, but no "
+                f"single effect of the library explains it; the best, {best['name']}, brings it to "
+                f"{best_eval['gap']:.4f} (DEM)")
     return {
         "named_effect": named,
         "parameters": {} if named == "none" else best["parameters"],
@@ -398,12 +429,18 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
         "gap_after": after["gap"],
         "gap_reduction": 1.0 - after["gap"] / before["gap"] if before["gap"] > 0 else 0.0,
         "none_reasons": reasons,
+        "verdict_note": note,
+        "gap_within_noise": within_noise,
+        "explained_gap": explained,
+        "improvement_within_noise": bool(small),
         "best_candidate": best["name"],
+        "best_candidate_parameters": best["parameters"],
         "best_candidate_gap_dem": best_eval["gap"],
+        "baseline_score_dem": dem_score["baseline"],
         "runner_up": None if runner is None else {
             "name": runner["name"], "score": runner["score"], "gap": runner["gap"],
             "gap_dem": verified.get(runner["name"]),
-            "margin": runner["score"] - best["score"]},
+            "margin": margin(best, runner)},
         "criterion": fitres["criterion"],
         "criterion_note": fitres["criterion_note"],
         "noise": fitres["noise"],

@@ -5,3 +5,8 @@ from pathlib import Path
 ENGINE = "results/engine/liggghts"
 RANKS = CFG["engine"]["mpi_ranks"]
 RESULTS = f"results/{SCALE}"
+
+
+def _fig_params(figure):
+    """Params of a figure rule (PP_* come from postprocess.smk, read at call time)."""
+    return dict(figure=figure, cases=PP_CASES, labels=PP_LABELS, settings=PP)

@@ -6,15 +6,11 @@ FIG_DIR = f"{RESULTS}/figures"
 FIG_MESHES = [str(m) for c in PP_CASES for s in pp_layout.FIELD_STAGES for m in pp_layout.meshes(RESULTS, c, s)]
 
 
-def _fig_params(figure):
-    return dict(figure=figure, cases=PP_CASES, labels=PP_LABELS, settings=PP)
-
-
 rule fig4:
     input:
         forces=[str(pp_layout.forces(RESULTS, c, "penetration")) for c in PP_CASES],
     output:
-        f"{FIG_DIR}/{pp_layout.FIGURES['fig4']}",
+        report(f"{FIG_DIR}/{pp_layout.FIGURES['fig4']}", category="Figures", caption="../docs/captions/fig4.rst"),
     log:
         f"{RESULTS}/logs/fig4.log",
     params:
@@ -28,7 +24,7 @@ rule fig5:
         opening=[str(pp_layout.forces(RESULTS, c, "opening")) for c in PP_CASES],
         uplift=[str(pp_layout.forces(RESULTS, c, "uplift")) for c in PP_CASES],
     output:
-        f"{FIG_DIR}/{pp_layout.FIGURES['fig5']}",
+        report(f"{FIG_DIR}/{pp_layout.FIGURES['fig5']}", category="Figures", caption="../docs/captions/fig5.rst"),
     log:
         f"{RESULTS}/logs/fig5.log",
     params:
@@ -42,7 +38,7 @@ rule fig6:
         particles=[str(pp_layout.particles(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.FIELD_STAGES],
         meshes=FIG_MESHES,
     output:
-        f"{FIG_DIR}/{pp_layout.FIGURES['fig6']}",
+        report(f"{FIG_DIR}/{pp_layout.FIGURES['fig6']}", category="Figures", caption="../docs/captions/fig6.rst"),
     log:
         f"{RESULTS}/logs/fig6.log",
     params:
@@ -57,7 +53,7 @@ rule fig7:
         contacts=[str(pp_layout.contacts(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.FIELD_STAGES],
         meshes=FIG_MESHES,
     output:
-        f"{FIG_DIR}/{pp_layout.FIGURES['fig7']}",
+        report(f"{FIG_DIR}/{pp_layout.FIGURES['fig7']}", category="Figures", caption="../docs/captions/fig7.rst"),
     log:
         f"{RESULTS}/logs/fig7.log",
     params:

@@ -12,7 +12,7 @@ rule summary:
     input:
         forces=[str(pp_layout.forces(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.STAGES],
     output:
-        f"{RESULTS}/summary.csv",
+        report(f"{RESULTS}/summary.csv", category="Summary", caption="../docs/captions/summary.rst"),
     log:
         f"{RESULTS}/logs/summary.log",
     params:

@@ -9,5 +9,7 @@ rule report:
         f"{RESULTS}/report.html",
     log:
         f"{RESULTS}/logs/report.log",
+    params:
+        scale=SCALE,
     shell:
-        "snakemake --nolock --config scale={SCALE} --report {output} > {log} 2>&1"
+        "snakemake --nolock --config scale={params.scale} --report {output} > {log} 2>&1"

@@ -23,7 +23,9 @@ rule prepare_sample:
         report=f"{SAMPLE_DIR}/sample_report.json",
         psd=f"{SAMPLE_DIR}/psd.png",
     params:
-        cfg=CFG,
+        # only the settings the bed depends on, so that editing another stage's
+        # settings does not make the bed (and so the whole study) stale
+        cfg={k: CFG[k] for k in ("scale", "engine", "contact", "sample", "cases") if k in CFG},
     log:
         f"{SAMPLE_DIR}/prepare_sample.log",
     threads: RANKS

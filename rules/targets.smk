@@ -10,6 +10,7 @@ rule all:
         f"{RESULTS}/figures/fig5_opening_uplift.png",
         f"{RESULTS}/figures/fig6_displacement_field.png",
         f"{RESULTS}/figures/fig7_force_chains.png",
+        lambda wildcards: rules.vtk.input,  # defined later (postprocess.smk)
 
 
 # The whole study at the paper's scale (343,125 particles: days of CPU time,

@@ -51,6 +51,15 @@ def kratio(contact: dict) -> float:
     return 1.0 / r if contact["stiffness_ratio_reading"] == "ks_over_kn" else r
 
 
+def rolling_model(report: dict) -> str:
+    """The rolling resistance model the bed was made with (its pair_style), so the
+    study runs use the same contact law; rrlinear (PFC's) when the report has none."""
+    toks = str(report.get("pair_style", "")).split()
+    if "rolling_friction" in toks and toks.index("rolling_friction") + 1 < len(toks):
+        return toks[toks.index("rolling_friction") + 1]
+    return "rrlinear"
+
+
 def bed_density(cfg: dict, report: dict) -> float:
     """Particle density in the bed's restart (the sample's density scaling included)."""
     if "density_kg_m3" in report:
@@ -171,8 +180,10 @@ def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
         "mu_pp": math.tan(math.radians(float(c["friction_deg"]))),
         "mu_pw": math.tan(math.radians(float(c["wall_friction_deg"]))),
         "mu_r": float(c["rolling_friction"]),
+        "rolling": rolling_model(report),
         "damping": int(float(c.get("normal_damping_ratio", 0)) > 0 or float(c.get("shear_damping_ratio", 0)) > 0),
         "beta_n": float(c.get("normal_damping_ratio", 0.0)), "beta_s": float(c.get("shear_damping_ratio", 0.0)),
+        "crit": "on" if float(c.get("normal_damping_ratio", 0)) > 0 or float(c.get("shear_damping_ratio", 0)) > 0 else "off",
         "skin": float(report.get("skin_m", r_max)),
         "chamber_radius": float(report["chamber_radius_m"]),
         "chamber_floor": floor,

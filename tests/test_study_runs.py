@@ -271,6 +271,9 @@ def test_wished_in_place_burial_removes_every_overlap(inputs, tmp_path):
     assert foot[..., 2].min() == pytest.approx(report["surface_z_m"] - 0.03, abs=1e-9)
 
 
+SHORT = 0.1   # s of penetration for the reproducibility test (1 cm)
+
+
 @pytest.mark.engine
 @pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
 def test_runs_are_reproducible(inputs, tmp_path):
