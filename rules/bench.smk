@@ -3,6 +3,8 @@
 
 
 rule bench_engine:
+    conda:
+        "../envs/burrow.yaml"
     input:
         ENGINE,
         script="benchmarks/bench_engine.py",
@@ -15,6 +17,8 @@ rule bench_engine:
 
 
 rule bench_dump_reader:
+    conda:
+        "../envs/burrow.yaml"
     input:
         script="benchmarks/bench_dump_reader.py",
     output:
@@ -35,6 +39,8 @@ rule bench:
 # The pipeline's own overhead, measured on the latest Snakemake run of the study
 # (`python benchmarks/bench_pipeline.py --run` reruns it on 1 core first).
 rule bench_pipeline:
+    conda:
+        "../envs/burrow.yaml"
     input:
         rules.all.input,
         script="benchmarks/bench_pipeline.py",

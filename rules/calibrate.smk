@@ -28,6 +28,8 @@ rule calibrate:
 
 
 rule calibration_fit:
+    conda:
+        "../envs/burrow.yaml"
     input:
         deck="liggghts_inputs/in.triaxial.liggghts",
         engine=ENGINE,
@@ -45,6 +47,8 @@ rule calibration_fit:
 
 
 rule calibration_report:
+    conda:
+        "../envs/burrow.yaml"
     input:
         fits=expand(f"{CAL_DIR}/{{{{cal_preset}}}}/fit_{{reading}}.json", reading=CAL_READINGS),
     output:
@@ -59,6 +63,8 @@ rule calibration_report:
 
 
 rule triaxial_run:
+    conda:
+        "../envs/burrow.yaml"
     input:
         params=f"{CAL_DIR}/runs/{{key}}/params.json",
         deck="liggghts_inputs/in.triaxial.liggghts",

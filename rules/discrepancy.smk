@@ -22,6 +22,8 @@ rule discrepancy:
 
 
 rule discrepancy_leap:
+    conda:
+        "../envs/burrow.yaml"
     input:
         sorted(str(p) for p in Path("../shared/data/ottawa_f65_leap2015/raw").glob("*.csv")),
     output:
@@ -38,6 +40,8 @@ rule discrepancy_leap:
 
 
 rule discrepancy_design:
+    conda:
+        "../envs/burrow.yaml"
     input:
         measured=DQ_MEASURED,
         engine=ENGINE,
@@ -57,6 +61,8 @@ rule discrepancy_design:
 
 
 rule discrepancy_fit:
+    conda:
+        "../envs/burrow.yaml"
     input:
         measured=DQ_MEASURED,
         runs=expand(f"{DQ_OUT}/runs/{{group}}.csv", group=DQ_GROUPS),
@@ -73,6 +79,8 @@ rule discrepancy_fit:
 
 
 rule discrepancy_verify:
+    conda:
+        "../envs/burrow.yaml"
     input:
         fit=f"{DQ_OUT}/fit.json",
         engine=ENGINE,
@@ -90,6 +98,8 @@ rule discrepancy_verify:
 
 
 rule discrepancy_report:
+    conda:
+        "../envs/burrow.yaml"
     input:
         measured=DQ_MEASURED,
         runs=expand(f"{DQ_OUT}/runs/{{group}}.csv", group=DQ_GROUPS),

@@ -4,6 +4,8 @@
 
 
 rule engine:
+    conda:
+        "../envs/burrow.yaml"
     input:
         script="custom_models/build_engine.sh",
         sources=sorted(str(p) for p in Path("custom_models/src").iterdir()),

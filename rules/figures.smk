@@ -7,6 +7,8 @@ FIG_MESHES = [str(m) for c in PP_CASES for s in pp_layout.FIELD_STAGES for m in 
 
 
 rule fig4:
+    conda:
+        "../envs/burrow.yaml"
     input:
         forces=[str(pp_layout.forces(RESULTS, c, "penetration")) for c in PP_CASES],
     output:
@@ -20,6 +22,8 @@ rule fig4:
 
 
 rule fig5:
+    conda:
+        "../envs/burrow.yaml"
     input:
         opening=[str(pp_layout.forces(RESULTS, c, "opening")) for c in PP_CASES],
         uplift=[str(pp_layout.forces(RESULTS, c, "uplift")) for c in PP_CASES],
@@ -34,6 +38,8 @@ rule fig5:
 
 
 rule fig6:
+    conda:
+        "../envs/burrow.yaml"
     input:
         particles=[str(pp_layout.particles(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.FIELD_STAGES],
         meshes=FIG_MESHES,
@@ -48,6 +54,8 @@ rule fig6:
 
 
 rule fig7:
+    conda:
+        "../envs/burrow.yaml"
     input:
         particles=[str(pp_layout.particles(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.FIELD_STAGES],
         contacts=[str(pp_layout.contacts(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.FIELD_STAGES],

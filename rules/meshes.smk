@@ -7,6 +7,8 @@ MESH_CASES = sorted(CFG["cases"])
 
 
 rule mesh_penetrators:
+    conda:
+        "../envs/burrow.yaml"
     input:
         # the generator's code: a change remakes the meshes
         code=["meshes/profile.py", "meshes/generate.py"],

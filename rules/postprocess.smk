@@ -9,6 +9,8 @@ PP_LABELS = {c: str((CFG["cases"][c] or {}).get("label", c)) for c in PP_CASES}
 
 
 rule summary:
+    conda:
+        "../envs/burrow.yaml"
     input:
         forces=[str(pp_layout.forces(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.STAGES],
     output:
@@ -23,6 +25,8 @@ rule summary:
 
 
 rule vtk_stage:
+    conda:
+        "../envs/burrow.yaml"
     input:
         particles=f"{RESULTS}/{{case}}/{{stage}}/particles_end.dump",
         contacts=f"{RESULTS}/{{case}}/{{stage}}/contacts_end.dump" if PP["vtk_contacts"] else [],

@@ -3,6 +3,8 @@
 
 
 rule report:
+    conda:
+        "../envs/burrow.yaml"
     input:
         rules.all.input,
     output:

@@ -17,6 +17,8 @@ rule all:
 # see README). Every rule takes its settings from the scale-resolved CFG, so
 # the paper scale is run as the same pipeline with scale=paper.
 rule paper:
+    conda:
+        "../envs/burrow.yaml"
     log:
         "results/paper/pipeline.log",
     threads: workflow.cores
