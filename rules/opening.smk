@@ -13,6 +13,8 @@ BURIAL_STATE = (
 
 
 rule burial:
+    conda:
+        "../envs/burrow.yaml"
     input:
         **study_smk.inputs(RESULTS, ENGINE),
         deck="liggghts_inputs/in.burial.liggghts",
@@ -32,6 +34,8 @@ rule burial:
 
 
 rule opening:
+    conda:
+        "../envs/burrow.yaml"
     input:
         **study_smk.inputs(RESULTS, ENGINE),
         deck="liggghts_inputs/in.opening.liggghts",
@@ -51,6 +55,8 @@ rule opening:
 
 
 rule uplift:
+    conda:
+        "../envs/burrow.yaml"
     input:
         **study_smk.inputs(RESULTS, ENGINE),
         deck="liggghts_inputs/in.uplift.liggghts",

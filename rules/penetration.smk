@@ -9,6 +9,8 @@ STUDY_CFG = study_smk.settings(CFG)
 
 
 rule penetration:
+    conda:
+        "../envs/burrow.yaml"
     input:
         **study_smk.inputs(RESULTS, ENGINE),
         deck="liggghts_inputs/in.penetration.liggghts",
