@@ -28,7 +28,8 @@ STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
 RULE = re.compile(r"^(?:local)?rule (\S+):$")
 JOBID = re.compile(r"^\s+jobid: (\d+)$")
 FINISHED = re.compile(r"^Finished jobid: (\d+) \(Rule: (\S+)\)$")
-WALL = re.compile(r"^Total wall time: (\d+):(\d\d):(\d\d)$", re.M)
+WALL = re.compile(r"^Total wall time: (\d+):(\d\d):(\d\d)\s*$", re.M)
+LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on", re.M)
 
 
 def parse_log(path: Path) -> tuple[datetime, datetime, dict[int, tuple[str, datetime, datetime]]]:
@@ -64,11 +65,19 @@ def parse_log(path: Path) -> tuple[datetime, datetime, dict[int, tuple[str, date
 
 def engine_seconds(results: Path, t0: datetime, t1: datetime) -> float:
     total = 0.0
+    seen: set[int] = set()
     for log in results.rglob("log*.liggghts"):
         mtime = datetime.fromtimestamp(log.stat().st_mtime)
         if t0.timestamp() - 1 <= mtime.timestamp() <= t1.timestamp() + 1:
-            for h, m, s in WALL.findall(log.read_text(errors="replace")):
-                total += int(h) * 3600 + int(m) * 60 + int(s)
+            text = log.read_text(errors="replace")
+            if hash(text) in seen:  # a copy of a log already counted (log.liggghts = log.0.liggghts)
+                continue
+            seen.add(hash(text))
+            walls = WALL.findall(text)
+            if walls:
+                total += sum(int(h) * 3600 + int(m) * 60 + int(s) for h, m, s in walls)
+            else:  # the log file lacks the final wall time: add up its run loops
+                total += sum(float(t) for t in LOOP.findall(text))
     return total
 
 
@@ -96,21 +105,23 @@ def main(argv=None) -> int:
     log = (args.log or latest_log()).resolve()
     t0, t1, jobs = parse_log(log)
     wall = (t1 - t0).total_seconds()
-    engine = engine_seconds(REPO / "results", t0, t1)
+    engine = engine_seconds(REPO / "results" / args.scale, t0, t1)
     per_rule: dict[str, float] = defaultdict(float)
     for rule, a, b in jobs.values():
         per_rule[rule] += (b - a).total_seconds()
     job_sum = sum(per_rule.values())
     print(f"Snakemake log: {log.relative_to(REPO)}  ({len(jobs)} jobs)")
     print()
-    print("| part | seconds | share of wall time |")
+    # jobs may run in parallel: shares are of the job-seconds (= wall time on 1 core)
+    busy = max(job_sum, wall)
+    rest = max(busy - engine, 0.0)
+    print(f"wall time {wall:.0f} s; job-seconds {job_sum:.0f} s")
+    print()
+    print("| part | seconds | share of job-seconds |")
     print("|---|---|---|")
-    print(f"| whole run (first to last job) | {wall:.0f} | 100 % |")
-    print(f"| inside LIGGGHTS (sum of 'Total wall time') | {engine:.0f} | {100 * engine / max(wall, 1):.1f} % |")
-    rest = max(wall - engine, 0.0)
-    print(f"| Snakemake + Python (the rest) | {rest:.0f} | {100 * rest / max(wall, 1):.1f} % |")
-    print(f"| of which outside any job (DAG, scheduling) | {max(wall - job_sum, 0):.0f} | "
-          f"{100 * max(wall - job_sum, 0) / max(wall, 1):.1f} % |")
+    print(f"| all jobs | {busy:.0f} | 100 % |")
+    print(f"| inside LIGGGHTS (run loops of the engine logs) | {engine:.0f} | {100 * engine / max(busy, 1):.1f} % |")
+    print(f"| Snakemake + Python (the rest) | {rest:.0f} | {100 * rest / max(busy, 1):.1f} % |")
     print()
     print("| rule | job seconds |")
     print("|---|---|")
