@@ -5,7 +5,8 @@ steps with
   (a) our build, pfc/linear + epsd2,
   (b) our build, hooke/stiffness + epsd2,
   (c) the stock Debian liggghts, hooke/stiffness + epsd2,
-alternating a, b, c in each round (the machine is shared and noisy, so the
+  (d) our build, pfc/linear + rrlinear (the law the study uses),
+alternating a, b, c, d in each round (the machine is shared and noisy, so the
 ratios a/c and b/c from interleaved runs are what counts), and prints the
 median particle-steps/s of each and the ratios. Goal: both ratios >= 0.95.
 
@@ -61,15 +62,17 @@ def main(argv=None) -> int:
         run(STOCK, "in.bench_bed.liggghts", work, n_particles=args.particles)
 
     variants = {
-        "a: ours, pfc/linear + epsd2": (OURS, "pfc/linear"),
-        "b: ours, hooke/stiffness + epsd2": (OURS, "hooke/stiffness"),
-        "c: stock, hooke/stiffness + epsd2": (STOCK, "hooke/stiffness"),
+        "a: ours, pfc/linear + epsd2": (OURS, "pfc/linear", "epsd2"),
+        "b: ours, hooke/stiffness + epsd2": (OURS, "hooke/stiffness", "epsd2"),
+        "c: stock, hooke/stiffness + epsd2": (STOCK, "hooke/stiffness", "epsd2"),
+        "d: ours, pfc/linear + rrlinear (the study's law)": (OURS, "pfc/linear", "rrlinear"),
     }
     rates: dict[str, list[float]] = {k: [] for k in variants}
     atoms = 0
     for r in range(args.rounds):
-        for name, (binary, model) in variants.items():
-            t, steps, atoms = run(binary, "in.bench_run.liggghts", work, model=model, steps=args.steps)
+        for name, (binary, model, rolling) in variants.items():
+            t, steps, atoms = run(binary, "in.bench_run.liggghts", work, model=model, rolling=rolling,
+                                  steps=args.steps)
             rates[name].append(steps * atoms / t)
         print(f"round {r + 1}/{args.rounds}: " + ", ".join(f"{k[:1]} {v[-1]:.3g}" for k, v in rates.items()),
               flush=True)
