@@ -81,13 +81,17 @@ def engine_seconds(results: Path, t0: datetime, t1: datetime) -> float:
     return total
 
 
-def latest_log() -> Path:
+def latest_log(min_jobs: int = 5) -> Path:
+    """The newest Snakemake log of a run that did real work (at least min_jobs finished jobs)."""
     logs = sorted((REPO / ".snakemake" / "log").glob("*.snakemake.log"))
     for log in reversed(logs):
-        head = log.read_text(errors="replace")[:2000]
-        if re.search(r"Command: .*snakemake.*(\ball\b|--forceall)", head) or "Command: " in head and " -- " not in head:
+        try:
+            _, _, jobs = parse_log(log)
+        except SystemExit:
+            continue
+        if len(jobs) >= min_jobs and any(r in ("penetration", "opening", "uplift") for r, _, _ in jobs.values()):
             return log
-    sys.exit("no Snakemake log found: run the study first, or use --run")
+    sys.exit("no Snakemake log of a study run found: run the study first, or use --run")
 
 
 def main(argv=None) -> int:

@@ -12,8 +12,10 @@ rule bench_engine:
         "results/bench/engine.md",
     log:
         "results/bench/engine.log",
+    params:
+        python=PYTHON,
     shell:
-        "python {input.script} --rounds 5 > {output}.part 2> {log} && mv {output}.part {output}"
+        "{params.python} {input.script} --rounds 5 > {output}.part 2> {log} && mv {output}.part {output}"
 
 
 rule bench_dump_reader:
@@ -25,8 +27,10 @@ rule bench_dump_reader:
         "results/bench/dump_reader.md",
     log:
         "results/bench/dump_reader.log",
+    params:
+        python=PYTHON,
     shell:
-        "python {input.script} > {output}.part 2> {log} && mv {output}.part {output}"
+        "{params.python} {input.script} > {output}.part 2> {log} && mv {output}.part {output}"
 
 
 rule bench:
@@ -48,5 +52,7 @@ rule bench_pipeline:
         "results/bench/pipeline.md",
     log:
         "results/bench/pipeline.log",
+    params:
+        python=PYTHON,
     shell:
-        "python {input.script} > {output}.part 2> {log} && mv {output}.part {output}"
+        "{params.python} {input.script} > {output}.part 2> {log} && mv {output}.part {output}"

@@ -1,3 +1,4 @@
+import sys
 from pathlib import Path
 
 # Shared helpers of the rule files (paths, the engine target, MPI ranks).
@@ -5,6 +6,9 @@ from pathlib import Path
 ENGINE = "results/engine/liggghts"
 RANKS = CFG["engine"]["mpi_ranks"]
 RESULTS = f"results/{SCALE}"
+# the interpreter and Snakemake of this environment (.venv need not be on PATH)
+PYTHON = sys.executable
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 
 
 def _fig_params(figure):

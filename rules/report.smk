@@ -13,5 +13,6 @@ rule report:
         f"{RESULTS}/logs/report.log",
     params:
         scale=SCALE,
+        snakemake=SNAKEMAKE,
     shell:
-        "snakemake --nolock --config scale={params.scale} --report {output} > {log} 2>&1"
+        "{params.snakemake} --cores 1 --nolock --config scale={params.scale} --report {output} -- all > {log} 2>&1"

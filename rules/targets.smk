@@ -22,5 +22,7 @@ rule paper:
     log:
         "results/paper/pipeline.log",
     threads: workflow.cores
+    params:
+        snakemake=SNAKEMAKE,
     shell:
-        "snakemake --cores {threads} --nolock --config scale=paper -- all > {log} 2>&1"
+        "{params.snakemake} --cores {threads} --nolock --config scale=paper -- all > {log} 2>&1"
