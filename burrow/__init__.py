@@ -3,6 +3,8 @@ import os
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
+# the project's shared folder (study spec, measured data) sits beside the clone
+SHARED = Path(os.environ.get("BURROW_SHARED", REPO.parent / "shared"))
 
 # The engine is linked with Open MPI. Started without mpirun it runs as an MPI
 # singleton, which by default spawns a helper daemon (orted); with several

@@ -44,10 +44,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import REPO
+from . import SHARED
 
 TIDY_COLUMNS = ("test", "sigma3_kPa", "axial_strain", "volumetric_strain", "deviator_kPa")
-LEAP_DIR = REPO.parent / "shared" / "data" / "ottawa_f65_leap2015" / "raw"
+LEAP_DIR = SHARED / "data" / "ottawa_f65_leap2015" / "raw"
 _LEAP_NAME = re.compile(r"ottawa_f65_(?P<mode>TC|TE)_e(?P<e>\d{3})_s(?P<s>\d+)$")
 
 

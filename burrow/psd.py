@@ -30,10 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-GRADING_DIR_CANDIDATES = (
-    Path(__file__).resolve().parents[2] / "shared" / "data" / "ottawa_f65_grading",
-    Path("/work/shared/data/ottawa_f65_grading"),
-)
+from . import SHARED
+
+GRADING_DIR_CANDIDATES = (SHARED / "data" / "ottawa_f65_grading",)
 GRADING_FILE = "cumulative_mass.csv"
 
 #: Above this size the digitised curve is not monotone; the data README says to
