@@ -40,11 +40,11 @@ cases:
     ls_mm: 150
     lc_mm: 21.65
 
-# Penetrator STL meshes, shared by every scale (results/meshes/)
+# Penetrator STL meshes of each scale (results/{scale}/meshes/), sized to its grains
 meshes:
-  smallest_particle_radius_mm: 1.25   # assumed paper-scale fines cut: 0.1 mm x 25 / 2
+  smallest_particle_radius_mm: null   # null = the scale's smallest grain (PSD x factor, fines cut)
   max_deviation_fraction: 0.02        # mesh within 2 % of that radius of the exact surface
-  max_element_size_mm: 2.5
+  max_element_size_mm: null           # null = one smallest grain diameter
   min_element_size_mm: 0.05
   tip_z_m: 0.0
 
@@ -157,7 +157,9 @@ output:
 scales:
   quick:
     penetration: {duration_s: 1.0}   # 10 cm (the quick bed is 0.2 m deep, CI is short)
-    study: {mass_scaling: 100}       # timestep x 10 (rho s v_p^2 = 2.7 kPa at 10 cm/s)
+    # timestep x 10 (rho s v_p^2 = 2.7 kPa at 10 cm/s); I at the tip about 0.6: dynamic,
+    # a smoke test of the chain, not quasi-static physics (summary.csv reports I)
+    study: {mass_scaling: 100, max_inertial_number: 1.0}
     sample:                          # CI bed: 2,000 coarse particles, narrow chamber (warns), ~2-3 min
       particles: 2000
       psd_scale_factor: 50           # D50 11 mm (twice the paper's size)

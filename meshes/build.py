@@ -1,6 +1,6 @@
 """Write the penetrator meshes of every case, their report and the profile figure.
 
-Outputs (in the output folder, ``results/meshes`` in the pipeline):
+Outputs (in the output folder, ``results/{scale}/meshes`` in the pipeline):
 
 * ``{case}_shell.stl``, ``{case}_foot.stl`` -- closed, outward ASCII STL, metres,
   axis x = y = 0, z up, tip at ``meshes.tip_z_m``;
@@ -13,7 +13,7 @@ Every case is checked before anything is meshed, and nothing is written
 under its final name until every file is ready (``.part`` files, then renamed),
 so bad input or a failed mesh leaves no file behind.
 
-Run: ``python -m meshes.build [--config config/config.yaml] [--outdir results/meshes]``
+Run: ``python -m meshes.build [--config config/config.yaml] [--outdir results/quick/meshes]``
 (the pipeline runs it as the script of rule ``mesh_penetrators``).
 """
 # (no "from __future__" import: Snakemake prepends its preamble to this script)
@@ -160,9 +160,11 @@ def profiles_figure(pens: dict[str, Penetrator], path: Path) -> None:
 
 
 def build(cfg: dict, outdir: str | os.PathLike, log=None) -> list[Path]:
-    """Mesh every case of ``cfg`` (``cases`` and ``meshes`` sections) into ``outdir``."""
+    """Mesh every case of ``cfg`` (``cases``, ``meshes`` and, for grain-sized meshes,
+    ``sample`` sections) into ``outdir``."""
     log = log or (lambda msg: print(msg, file=sys.stderr))
-    m = generate.settings(cfg.get("meshes"))           # checked first: nothing written on error
+    # checked first: nothing written on error; sizes left null follow the scale's grains
+    m = generate.settings(cfg.get("meshes"), cfg.get("sample"))
     pens = penetrators({"cases": cfg.get("cases"), "meshes": m})
     outdir = Path(outdir)
     texts: dict[str, str] = {}
@@ -207,11 +209,11 @@ def main(argv=None) -> int:
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--config", default=str(burrow_config.DEFAULT_CONFIG))
-    ap.add_argument("--outdir", default="results/meshes")
+    ap.add_argument("--outdir", default=None, help="default results/{scale}/meshes")
     args = ap.parse_args(argv)
     try:
         cfg = burrow_config.load(args.config)
-        build(cfg, args.outdir)
+        build(cfg, args.outdir or f"results/{cfg['scale']}/meshes")
     except burrow_config.ConfigError as err:
         print(f"Configuration error (nothing was written):\n{err}", file=sys.stderr)
         return 2
@@ -224,7 +226,7 @@ def _snakemake_main(smk) -> None:
     with open(smk.log[0], "w") as logf:
         def log(msg):
             print(msg, file=logf, flush=True)
-        cfg = {"cases": smk.params.cases, "meshes": smk.params.meshes}
+        cfg = {"cases": smk.params.cases, "meshes": smk.params.meshes, "sample": smk.params.sample}
         try:
             written = build(cfg, outdir, log=log)
         except Exception:

@@ -14,5 +14,5 @@ from .profile import penetrators
 
 @register_check
 def check_penetrator_cases(cfg: dict) -> None:
-    m = settings(cfg.get("meshes"))
+    m = settings(cfg.get("meshes"), cfg.get("sample"))
     penetrators({"cases": cfg.get("cases"), "meshes": m})

@@ -27,14 +27,35 @@ from .profile import MM, Penetrator
 
 PARTS = ("shell", "foot")
 
-# Defaults (the schema config/schema/meshes.yaml documents them).
+# Defaults (the schema config/schema/meshes.yaml documents them). The two sizes
+# that refer to the grains are None = sized to the scale's own grains
+# (:func:`grain_sizes`); without a sample setting they fall back to the paper's.
 DEFAULTS = {
-    "smallest_particle_radius_mm": 1.25,
+    "smallest_particle_radius_mm": None,
     "max_deviation_fraction": 0.02,
-    "max_element_size_mm": 2.5,
+    "max_element_size_mm": None,
     "min_element_size_mm": 0.05,
     "tip_z_m": 0.0,
 }
+# the paper's bed: Ottawa F65 x 25, fines cut at 0.15 mm (unscaled)
+PAPER_SMALLEST_RADIUS_MM = 25 * 0.15 / 2
+# a triangle no longer than the smallest grain's diameter (LIGGGHTS bins the
+# triangles with the grains; longer ones only cost neighbour-list work)
+ELEMENTS_PER_SMALLEST_DIAMETER = 1.0
+
+
+def grain_sizes(sample_cfg: dict | None) -> dict:
+    """The grain-referred mesh sizes of a scale: its smallest particle radius
+    (the scaled PSD's smallest size after the fines cut) and the largest
+    triangle (one smallest diameter)."""
+    if sample_cfg:
+        from burrow import psd as psdmod
+        p = psdmod.scaled(float(sample_cfg["psd_scale_factor"]), sample_cfg.get("truncate_below_mm"))
+        r_min = 0.5 * p.d_min_mm
+    else:
+        r_min = PAPER_SMALLEST_RADIUS_MM
+    return {"smallest_particle_radius_mm": r_min,
+            "max_element_size_mm": 2.0 * r_min / ELEMENTS_PER_SMALLEST_DIAMETER}
 # h = sqrt(C dev rho): C = 8 puts the edge midpoints at dev; 4 leaves room for
 # the triangles' interiors and for edges longer than the size asked for.
 _SIZE_CONSTANT = 4.0
@@ -43,14 +64,23 @@ _MAX_TRIES = 6
 _SPLINE_POINTS = 161
 
 
-def settings(meshes_cfg: dict | None) -> dict:
-    """Mesh settings with defaults filled in, checked (ConfigError on bad input)."""
+def settings(meshes_cfg: dict | None, sample_cfg: dict | None = None) -> dict:
+    """Mesh settings with defaults filled in, checked (ConfigError on bad input).
+
+    Sizes left None are sized to the grains of ``sample_cfg`` (the scale's
+    sample settings), so each scale's meshes are as fine as its grains need."""
     given = dict(meshes_cfg or {})
     unknown = sorted(set(given) - set(DEFAULTS))
     if unknown:
         raise ConfigError(f"meshes.{unknown[0]}: unknown setting (allowed keys: {', '.join(sorted(DEFAULTS))})")
     m = dict(DEFAULTS)
     m.update({k: v for k, v in given.items() if v is not None})
+    if m["smallest_particle_radius_mm"] is None or m["max_element_size_mm"] is None:
+        derived = grain_sizes(sample_cfg)
+        if m["smallest_particle_radius_mm"] is None:
+            m["smallest_particle_radius_mm"] = derived["smallest_particle_radius_mm"]
+        if m["max_element_size_mm"] is None:
+            m["max_element_size_mm"] = 2.0 * m["smallest_particle_radius_mm"] / ELEMENTS_PER_SMALLEST_DIAMETER
     for key in DEFAULTS:
         v = m[key]
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):

@@ -19,7 +19,12 @@ Quantities (per case; the stage each comes from in brackets):
 - ``shell_force_uplift_stable`` (uplift): mean F_s over the last
   ``stable_window_fraction`` of the uplift displacement, N;
 - ``uplift_displacement_first_negative`` (uplift): uplift displacement where F_s
-  first turns negative, mm (empty if it never does).
+  first turns negative, mm (empty if it never does);
+- ``inertial_number_<stage>`` (penetration, opening, uplift; from the stage's
+  ``stage_report.json``): I at the tip with the geostatic stress at the deepest
+  tip depth (``burrow/inertial.py``), as checked before the run;
+- ``inertial_number_tip_qc`` (penetration): I with the pressure the grains at
+  the cone really carried, the measured q_c at the end of Set 1.
 
 The paper's values come from the configuration (``postprocess.paper_values``),
 never from here.
@@ -118,11 +123,38 @@ def case_quantities(pen: pd.DataFrame | None, opening: pd.DataFrame | None, upli
     return [(q, float(v), u) for q, v, u in rows]
 
 
-def build_summary(forces_paths: Mapping[str, Mapping[str, str | Path]], settings: Mapping) -> pd.DataFrame:
+def inertial_quantities(reports: Mapping[str, Mapping], qc_end_kPa: float | None) -> list[tuple[str, float, str]]:
+    """The stages' inertial numbers (from their reports) and I at the measured q_c."""
+    from burrow import inertial
+
+    rows = []
+    for stage in layout.STAGES:
+        rep = reports.get(stage) or {}
+        if rep.get("inertial_number") is not None:
+            rows.append((f"inertial_number_{stage}", float(rep["inertial_number"]), "-"))
+    pen = reports.get("penetration") or {}
+    needed = ("variables", "w3_m", "density_kg_m3", "d50_m")
+    if qc_end_kPa is not None and all(k in pen for k in needed):
+        v = float(pen["variables"]["v_p"])
+        i = inertial.inertial_number(inertial.shear_rate("penetration", v, float(pen["w3_m"])),
+                                     float(pen["d50_m"]), float(pen["density_kg_m3"]), 1e3 * qc_end_kPa)
+        rows.append(("inertial_number_tip_qc", i, "-"))
+    return rows
+
+
+def _read_reports(paths: Mapping[str, str | Path] | None) -> dict:
+    import json
+
+    return {s: json.loads(Path(p).read_text()) for s, p in (paths or {}).items()}
+
+
+def build_summary(forces_paths: Mapping[str, Mapping[str, str | Path]], settings: Mapping,
+                  report_paths: Mapping[str, Mapping[str, str | Path]] | None = None) -> pd.DataFrame:
     """``forces_paths[case][stage]`` -> the summary table (columns COLUMNS).
 
     A stage missing from a case's mapping is skipped; ``settings`` is the
-    ``postprocess`` configuration section.
+    ``postprocess`` configuration section; ``report_paths[case][stage]`` (the
+    stages' ``stage_report.json``, optional) add the inertial numbers.
     """
     paper = settings.get("paper_values", {}) or {}
     rows = []
@@ -133,6 +165,9 @@ def build_summary(forces_paths: Mapping[str, Mapping[str, str | Path]], settings
             q = case_quantities(dfs["penetration"], dfs["opening"], dfs["uplift"], settings)
         except ValueError as err:
             raise ValueError(f"summary of {case} ({', '.join(str(p) for p in stages.values())}): {err}") from err
+        if report_paths and case in report_paths:
+            qc_end = next((v for n, v, _ in q if n == "tip_resistance_end_penetration"), None)
+            q += inertial_quantities(_read_reports(report_paths[case]), qc_end)
         known |= {name for name, _, _ in q}
         ref = paper.get(case, {}) or {}
         for name, value, unit in q:

@@ -1,8 +1,10 @@
 # Stage: meshes. The penetrator of every case (config `cases:`) as closed STL
 # surfaces, shell and foot apart, made with gmsh; a report and a profile figure.
-# Shared by every scale, so the files live in results/meshes/, not results/{scale}/.
+# Sized to each scale's grains (meshes.smallest_particle_radius_mm and
+# max_element_size_mm null = from the scale's sample PSD), so the files live in
+# results/{scale}/meshes/: a coarse-grained scale gets a coarse mesh.
 
-MESH_DIR = "results/meshes"
+MESH_DIR = f"{RESULTS}/meshes"
 MESH_CASES = sorted(CFG["cases"])
 
 
@@ -21,6 +23,7 @@ rule mesh_penetrators:
     params:
         cases=CFG["cases"],
         meshes=CFG["meshes"],
+        sample=CFG["sample"],
     log:
         f"{MESH_DIR}/mesh_penetrators.log",
     script:

@@ -13,6 +13,7 @@ rule summary:
         "../envs/burrow.yaml"
     input:
         forces=[str(pp_layout.forces(RESULTS, c, s)) for c in PP_CASES for s in pp_layout.STAGES],
+        reports=[f"{RESULTS}/{c}/{s}/stage_report.json" for c in PP_CASES for s in pp_layout.STAGES],
     output:
         report(f"{RESULTS}/summary.csv", category="Summary", caption="../docs/captions/summary.rst"),
     log:

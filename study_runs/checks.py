@@ -35,3 +35,46 @@ def check_study_times(cfg: dict) -> None:
         raise ConfigError(
             f"invalid setting penetration.start_height_m: {start} m leaves the tip above the surface at the "
             f"end of Set 1, where the burial puts it (allowed: < speed_m_s x duration_s = {depth + start:g} m)")
+
+
+def _foot_diameter_mm(case: dict) -> float:
+    """The shell's bottom diameter (= the cone's base) of a case's settings."""
+    if case.get("shape") == "profile" and case.get("profile_mm"):
+        return float(case["profile_mm"][0][1])
+    return float(case.get("w3_mm", case.get("w1_mm")))
+
+
+def stage_tip_depths(cfg: dict) -> dict:
+    """The deepest tip depth of each driven stage, from the settings (m)."""
+    pen = cfg["penetration"]
+    depth_end = float(pen["speed_m_s"]) * float(pen["duration_s"]) - float(pen["start_height_m"])
+    buried = depth_end if cfg["burial"]["tip_depth_m"] is None else float(cfg["burial"]["tip_depth_m"])
+    return {"penetration": depth_end, "opening": buried, "uplift": buried}
+
+
+@register_check
+def check_inertial_number(cfg: dict) -> None:
+    """Density scaling must keep every driven stage within study.max_inertial_number
+    at the tip (estimated from the scaled PSD's D50 and the target porosity)."""
+    if "study" not in cfg or "sample" not in cfg or float(cfg["study"]["mass_scaling"]) <= 1:
+        return
+    from burrow import inertial
+    from burrow import psd as psdmod
+
+    s = cfg["sample"]
+    try:
+        d50 = psdmod.d50(psdmod.scaled(float(s["psd_scale_factor"]), s["truncate_below_mm"])) * 1e-3
+    except (ValueError, FileNotFoundError):
+        return          # the sample's own check names the bad PSD setting
+    rho_bed = float(cfg["contact"]["density_kg_m3"]) * float(s["density_scaling"])
+    diameter = min(_foot_diameter_mm(c) for c in cfg["cases"].values()) * 1e-3
+    limit = float(cfg["study"]["max_inertial_number"])
+    for stage, depth in stage_tip_depths(cfg).items():
+        i = inertial.stage_inertial_number(cfg, stage, d50_m=d50, porosity=float(s["porosity"]),
+                                           rho_bed_kg_m3=rho_bed, diameter_m=diameter, tip_depth_m=depth)
+        if i is not None and i > limit:
+            raise ConfigError(
+                f"invalid setting study.mass_scaling: {cfg['study']['mass_scaling']:g} puts the {stage} at an "
+                f"inertial number of {i:.3g} at the tip, above study.max_inertial_number = {limit:g} "
+                f"(allowed: mass_scaling <= {max(1.0, float(cfg['study']['mass_scaling']) * (limit / i) ** 2):.3g}, "
+                f"or raise study.max_inertial_number)")

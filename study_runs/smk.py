@@ -21,9 +21,9 @@ def inputs(results: str, engine: str) -> dict:
     return {
         "engine": engine,
         "report": f"{results}/sample/sample_report.json",
-        "shell": "results/meshes/{case}_shell.stl",
-        "foot": "results/meshes/{case}_foot.stl",
-        "profile": "results/meshes/{case}_profile.csv",
+        "shell": f"{results}/meshes/{{case}}_shell.stl",
+        "foot": f"{results}/meshes/{{case}}_foot.stl",
+        "profile": f"{results}/meshes/{{case}}_profile.csv",
         "code": sorted(str(p) for p in Path(__file__).parent.glob("*.py")),
     }
 

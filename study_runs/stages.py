@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from burrow import REPO
+from burrow import inertial
 from burrow import liggghts
 from burrow.config import ConfigError
 
@@ -121,7 +122,7 @@ def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
         raise ConfigError(f"invalid case {case!r} (allowed: one of {', '.join(sorted(cfg.get('cases', {})))})")
     results = Path(results) if results else REPO / "results" / cfg["scale"]
     sample_dir = Path(sample_dir) if sample_dir else results / "sample"
-    mesh_dir = Path(mesh_dir) if mesh_dir else REPO / "results" / "meshes"
+    mesh_dir = Path(mesh_dir) if mesh_dir else results / "meshes"
     rundir = Path(rundir) if rundir else stage_dir(results, case, stage)
     report = json.loads((sample_dir / "sample_report.json").read_text())
     shell_stl = mesh_dir / f"{case}_shell.stl"
@@ -242,7 +243,15 @@ def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
                 inertial_pressure_Pa=rho_eff * max(float(pen["speed_m_s"]), float(upl["speed_m_s"]),
                                                    float(opn["rate_m_s"])) ** 2)
     meta.update(dt_s=dt, dt_rule_s=dt0, steps=round(dur / dt), steps_per_output=n_out,
-                w3_m=w3, surface_z_m=surface, penetrator_length_m=length)
+                w3_m=w3, surface_z_m=surface, penetrator_length_m=length, d50_m=float(report["d50_m"]))
+    if stage in inertial.DRIVEN:
+        deepest = depth_end if stage == "penetration" else tip_depth
+        meta["inertial_number"] = inertial.stage_inertial_number(
+            cfg, stage, d50_m=float(report["d50_m"]),
+            porosity=float(report.get("porosity_core", report.get("porosity_target"))),
+            rho_bed_kg_m3=bed_density(cfg, report), diameter_m=w3, tip_depth_m=deepest,
+            gravity_m_s2=float(report.get("gravity_m_s2", 9.81)))
+        meta["inertial_number_rule"] = "(v/D) D50 sqrt(rho s / p), p geostatic at the deepest tip depth"
     return Plan(stage, case, rundir, deck_path(stage), variables, extra, kin, meta, shell_stl, foot_stl)
 
 

@@ -53,6 +53,9 @@ PROFILE_CASES = {
     "smooth": {"shape": "profile", "interpolation": "pchip", "lc_mm": 21.65, "label": "smooth bulge",
                "profile_mm": [[0, 25], [50, 31], [100, 27], [150, 25]]},
 }
+# the paper scale's bed: Ottawa F65 x 25, fines cut at 0.15 mm (smallest radius 1.875 mm)
+PAPER_SAMPLE = {"psd_scale_factor": 25, "truncate_below_mm": 0.15}
+PAPER_R_MIN_MM = 25 * 0.15 / 2
 COARSE = {"smallest_particle_radius_mm": 5.0, "tip_z_m": 0.3}   # 0.1 mm deviation, tip raised
 
 
@@ -96,8 +99,10 @@ def read_report(path: Path) -> dict[tuple[str, str], dict]:
 # ---------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def paper(tmp_path_factory) -> Path:
+    """The paper cases meshed for the paper scale's bed (sizes follow its grains)."""
     out = tmp_path_factory.mktemp("paper_meshes")
-    mesh_build.build({"cases": copy.deepcopy(PAPER_CASES), "meshes": {}}, out, log=lambda m: None)
+    mesh_build.build({"cases": copy.deepcopy(PAPER_CASES), "meshes": {}, "sample": PAPER_SAMPLE}, out,
+                     log=lambda m: None)
     return out
 
 
@@ -232,8 +237,11 @@ def test_report_table(paper):
         p = nodes[tris]
         area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
         assert float(row["area_cm2"]) == pytest.approx(area * 1e4, abs=1e-4)
-        # the 2 % rule: 0.02 x 1.25 mm (smallest paper-scale particle radius)
-        assert 0 < float(row["max_deviation_mm"]) <= 0.025
+        # the 2 % rule: 0.02 x 1.875 mm (smallest paper-scale particle radius)
+        assert float(row["deviation_limit_mm"]) == pytest.approx(0.02 * PAPER_R_MIN_MM, rel=1e-9)
+        assert 0 < float(row["max_deviation_mm"]) <= 0.02 * PAPER_R_MIN_MM
+        # no triangle edge longer than one smallest grain diameter (plus gmsh's slack)
+        assert float(row["max_edge_mm"]) <= 1.5 * 2 * PAPER_R_MIN_MM
         # LIGGGHTS wants no slivers (LIGGGHTS_NOTES §1); the Frontal mesher gives > 20 deg
         assert float(row["min_angle_deg"]) > 20
         assert float(row["min_angle_deg"]) == pytest.approx(
@@ -273,8 +281,16 @@ def test_profile_csv(paper):
 
 
 def test_profiles_figure(paper):
-    png = (paper / "profiles.png").read_bytes()
-    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
+    """The figure draws one outline per case: each case's half of the picture has ink."""
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(paper / "profiles.png")[..., :3]
+    h, w, _ = img.shape
+    assert w > 600 and h > 400
+    ink = img.mean(axis=2) < 0.5                       # dark pixels: outlines, dimensions, text
+    columns = np.array_split(ink[int(0.1 * h):int(0.9 * h)], len(PAPER_CASES), axis=1)
+    for case, part in zip(sorted(PAPER_CASES), columns):
+        assert part.mean() > 0.005, f"{case}'s panel is blank"
 
 
 # ---------------------------------------------------------------------------
@@ -329,7 +345,8 @@ def test_same_input_same_bytes(tmp_path):
     cases = {"kinked": copy.deepcopy(PROFILE_CASES["kinked"])}
     for d in ("a", "b"):
         # very coarse (0.4 mm deviation): the bytes, not the fineness, are tested here
-        mesh_build.build({"cases": copy.deepcopy(cases), "meshes": {"smallest_particle_radius_mm": 20.0}},
+        mesh_build.build({"cases": copy.deepcopy(cases),
+                          "meshes": {"smallest_particle_radius_mm": 20.0, "max_element_size_mm": 2.5}},
                          tmp_path / d, log=lambda m: None)
     for name in mesh_build.output_names(cases):
         if name.endswith(".png"):
@@ -389,7 +406,7 @@ def test_bad_case_fails_before_any_file(tmp_path, case, message):
 @pytest.mark.parametrize("setting,value,message", [
     ("smallest_particle_radius_mm", 0, r"meshes\.smallest_particle_radius_mm.*(> 0|minimum of 0)"),
     ("max_deviation_fraction", 2, r"meshes\.max_deviation_fraction.*(\(0, 1\]|maximum of 1)"),
-    ("min_element_size_mm", 5, r"meshes\.min_element_size_mm.*< meshes\.max_element_size_mm"),
+    ("min_element_size_mm", 50, r"meshes\.min_element_size_mm.*< meshes\.max_element_size_mm"),
     ("element_size", 1, r"meshes(\.element_size: unknown setting|: Additional properties .*element_size)"),
 ])
 def test_bad_mesh_setting_fails(tmp_path, setting, value, message):
@@ -403,11 +420,34 @@ def test_bad_mesh_setting_fails(tmp_path, setting, value, message):
         burrow_config.resolve(raw)
 
 
-def test_project_config_has_the_paper_cases():
+def test_project_config_cases_are_the_papers():
+    """The configured cases make the paper's penetrators: SPEC's total volumes
+    77 / 94 cm^3 (to 1 %) and a 30 deg cone, from the exact profiles."""
+    from meshes.profile import penetrators
+
     cfg = burrow_config.load()
-    for name, case in PAPER_CASES.items():
-        got = {k: cfg["cases"][name][k] for k in case}
-        assert got == case
+    pens = penetrators({"cases": cfg["cases"], "meshes": generate.settings(cfg["meshes"], cfg["sample"])})
+    for name, total in (("case1", 77.0), ("case2", 94.0)):
+        p = pens[name]
+        assert (p.shell_volume() + p.foot_volume()) * 1e6 == pytest.approx(total, rel=0.01)
+        assert math.degrees(math.atan2(p.r_bottom, p.lc)) == pytest.approx(30.0, abs=0.1)
+
+
+def test_meshes_follow_the_scale_grains():
+    """Each scale's meshes are sized to its own grains: quick (PSD x 50) gets twice
+    the paper's deviation limit and largest triangle, an explicit value wins."""
+    quick = burrow_config.load(overrides={"scale": "quick"})
+    paper = burrow_config.load(overrides={"scale": "paper"})
+    mq = generate.settings(quick["meshes"], quick["sample"])
+    mp = generate.settings(paper["meshes"], paper["sample"])
+    r_q = 0.5 * quick["sample"]["psd_scale_factor"] * quick["sample"]["truncate_below_mm"]
+    assert mp["smallest_particle_radius_mm"] == pytest.approx(PAPER_R_MIN_MM)
+    assert mq["smallest_particle_radius_mm"] == pytest.approx(r_q)
+    assert mq["max_element_size_mm"] == pytest.approx(2 * r_q)
+    assert generate.deviation_limit(mq) / generate.deviation_limit(mp) == pytest.approx(
+        mq["max_deviation_fraction"] / mp["max_deviation_fraction"] * r_q / PAPER_R_MIN_MM)
+    fixed = generate.settings({"smallest_particle_radius_mm": 1.0, "max_element_size_mm": 3.0}, quick["sample"])
+    assert (fixed["smallest_particle_radius_mm"], fixed["max_element_size_mm"]) == (1.0, 3.0)
 
 
 # ---------------------------------------------------------------------------

@@ -42,7 +42,7 @@ from study_runs import stages
 ENGINE = REPO / "results" / "engine" / "liggghts"
 # the quick bed and the meshes of the pipeline (another bed: BURROW_STUDY_SAMPLE=<folder>)
 SAMPLE = Path(os.environ.get("BURROW_STUDY_SAMPLE", REPO / "results" / "quick" / "sample"))
-MESHES = Path(os.environ.get("BURROW_STUDY_MESHES", REPO / "results" / "meshes"))
+MESHES = Path(os.environ.get("BURROW_STUDY_MESHES", REPO / "results" / "quick" / "meshes"))
 CASE = "case1"
 
 engine = [

@@ -65,7 +65,7 @@ properties:
     type: object
     description: >-
       The penetrators studied, one entry per case (the key names the files
-      results/meshes/{case}_*.stl). A parametric study of shell shape = more entries.
+      results/{scale}/meshes/{case}_*.stl). A parametric study of shell shape = more entries.
     minProperties: 1
     propertyNames:
       pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
@@ -78,31 +78,35 @@ properties:
     default: {}
     additionalProperties: false
     description: >-
-      Mesh settings of the penetrator STL files (shared by every scale). Triangle size follows
-      the chord-deviation rule: the surface deviates from the exact shape by less than
-      max_deviation_fraction x smallest_particle_radius_mm (measured, and refined until it holds).
+      Mesh settings of the penetrator STL files of a scale (results/{scale}/meshes/). Triangle
+      size follows the chord-deviation rule: the surface deviates from the exact shape by less
+      than max_deviation_fraction x smallest_particle_radius_mm (measured, and refined until it
+      holds). The two grain-referred sizes default to the scale's own grains, so a scale with
+      coarser grains gets a coarser, cheaper mesh.
     properties:
       smallest_particle_radius_mm:
-        type: number
+        type: [number, "null"]
         exclusiveMinimum: 0
         maximum: 1000
-        default: 1.25
+        default: null
         description: >-
-          Smallest particle radius of the paper-scale sample (mm) that the deviation rule refers to.
-          Assumption: Ottawa F65 scaled x25 with the fines truncated at 0.1 mm, i.e. 0.1 mm x 25 / 2
-          = 1.25 mm (the sample stage chooses the real truncation; set this to match it).
+          Smallest particle radius (mm) that the deviation rule refers to. null = that of the
+          scale's bed: half the smallest size of the scaled PSD after the fines cut
+          (sample.psd_scale_factor x sample.truncate_below_mm / 2; paper 1.875 mm, quick 3.75 mm).
       max_deviation_fraction:
         type: number
         exclusiveMinimum: 0
         maximum: 1
         default: 0.02
-        description: Largest allowed distance of the mesh from the exact surface, as a fraction of smallest_particle_radius_mm (2 %, i.e. 0.025 mm by default).
+        description: Largest allowed distance of the mesh from the exact surface, as a fraction of smallest_particle_radius_mm (2 %, i.e. 0.0375 mm at the paper's grains).
       max_element_size_mm:
-        type: number
+        type: [number, "null"]
         exclusiveMinimum: 0
         maximum: 1000
-        default: 2.5
-        description: Upper bound of the triangle size (mm); the deviation rule gives about 1.1 mm on a 25 mm shell.
+        default: null
+        description: >-
+          Upper bound of the triangle size (mm). null = one smallest grain diameter
+          (2 x smallest_particle_radius_mm): finer triangles only cost neighbour-list work.
       min_element_size_mm:
         type: number
         exclusiveMinimum: 0

@@ -19,6 +19,17 @@ properties:
           prescribed speeds unchanged, so the timestep grows by sqrt(s). Valid while the runs stay
           quasi-static: the inertial pressure of the penetration, rho s v_p^2, must stay small
           against the tip resistance (stage_report.json records it). 1 = none (paper).
+      max_inertial_number:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10
+        default: 1.0e-2
+        description: >-
+          Largest inertial number I = (v / D) D50 sqrt(rho s / p) at the tip (burrow/inertial.py; p the
+          geostatic stress at the deepest tip depth) that density scaling may bring a stage to: a
+          study.mass_scaling > 1 that puts a driven stage (penetration, opening, uplift) above it is
+          refused before anything runs. Unscaled kinematics above it are run as set (they are the
+          experiment's) and reported in summary.csv. 1e-2 = the edge of the quasi-static regime.
   penetration:
     type: object
     default: {}
