@@ -1,8 +1,8 @@
 """Run LIGGGHTS decks: ``-var`` overrides, MPI ranks, logs, loud failures.
 
 A deck template is a plain LIGGGHTS input with its parameters as ``index``
-variables on top; :func:`run` copies the deck into the run folder (so the
-folder keeps the exact deck that ran), starts the engine there, streams the
+variables on top; :func:`run` copies the deck and the shared blocks it
+``include``s into the run folder (so the folder keeps the exact deck that ran), starts the engine there, streams the
 screen output to a log (LIGGGHTS thermo is the progress display), and raises
 :class:`LiggghtsError` with LIGGGHTS' own message when the run fails: a non-zero
 exit, an ``ERROR`` line, lost atoms, or a NaN in the thermo output.
@@ -74,6 +74,27 @@ def check_log(text: str, where: str = "") -> None:
         raise LiggghtsError(f"LIGGGHTS thermo output went NaN/inf{where} (exploding energy?):\n{m.group(0)}")
 
 
+_INCLUDE_RE = re.compile(r"^\s*include\s+([^\s$#]+)\s*(?:#.*)?$", re.MULTILINE)
+
+
+def deck_blocks(deck: str | os.PathLike) -> list[Path]:
+    """The shared blocks a deck reads with ``include FILE`` (recursively), as
+    files beside the deck; includes of a variable (``include ${file}``) are the
+    caller's files and are not followed."""
+    deck = Path(deck)
+    found: list[Path] = []
+    todo = [deck]
+    while todo:
+        for name in _INCLUDE_RE.findall(todo.pop().read_text()):
+            block = deck.parent / name
+            if not block.exists():
+                raise LiggghtsError(f"{deck}: included block {name} not found beside the deck")
+            if block not in found:
+                found.append(block)
+                todo.append(block)
+    return found
+
+
 def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[str, object] | None = None,
         *, binary: str | os.PathLike | None = None, ranks: int = 1, screen_log: str | os.PathLike | None = None,
         echo: bool = True, extra_files: Mapping[str, str | os.PathLike] | None = None,
@@ -90,6 +111,9 @@ def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[s
     local_deck = rundir / deck.name
     if deck.resolve() != local_deck.resolve():
         shutil.copyfile(deck, local_deck)
+        # the shared blocks it includes travel with it, so the folder reruns by hand
+        for block in deck_blocks(deck):
+            shutil.copyfile(block, rundir / block.name)
     for name, src in (extra_files or {}).items():
         dst = rundir / name
         dst.parent.mkdir(parents=True, exist_ok=True)

@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from burrow import forces as forces_format
+
 # columns of forces_raw.<part>.txt after the step (see the decks)
 RAW_COLUMNS = ["time", "shell_fx", "shell_fy", "shell_fz", "foot_fx", "foot_fy", "foot_fz",
                "shell_ref_z", "foot_ref_z"]
@@ -35,8 +37,10 @@ WALL_COLUMNS = ["cx", "cy", "cz", "px", "py", "pz", "mesh", "tri", "atom",
                 "fx", "fy", "fz", "fnx", "fny", "fnz"]
 SHELL, FOOT = 0, 1   # mesh index in the wall/gran `meshes` list
 
-CSV_COLUMNS = ["time_s", "displacement_m", "diameter_increment", "foot_force_N",
-               "tip_resistance_kPa", "shell_force_N", "expansion_force_N"]
+# the forces.csv columns are defined once, with their reader (burrow/forces.py)
+CSV_COLUMNS = list(forces_format.REQUIRED)
+# bookkeeping columns after them: the step and the number of shell contacts
+BOOKKEEPING = ["step", "shell_contacts"]
 
 
 def read_raw(path: str | Path) -> np.ndarray:
@@ -156,13 +160,13 @@ def forces_table(raw: np.ndarray, walls: dict[int, np.ndarray], shell_normals: n
     qc = foot / area / 1000.0
     fexp = np.array([expansion_force(walls[s], shell_normals) if s in walls else np.nan for s in steps])
     ncont = np.array([int(np.sum(walls[s][:, 6] == SHELL)) if s in walls and walls[s].size else 0 for s in steps])
-    cols = ["time_s", "displacement_m", "diameter_increment", "foot_force_N", "tip_resistance_kPa",
-            "shell_force_N", "expansion_force_N"]
-    data = [t, disp, dinc, foot, qc, shell, fexp]
+    by_name = {"time_s": t, "displacement_m": disp, "diameter_increment": dinc, "foot_force_N": foot,
+               "tip_resistance_kPa": qc, "shell_force_N": shell, "expansion_force_N": fexp}
     if kin.stage == "penetration":
-        cols.append("tip_depth_m")
-        data.append((kin.tip_depth0_m or 0.0) + disp)
-    cols += ["step", "shell_contacts"]
+        by_name["tip_depth_m"] = (kin.tip_depth0_m or 0.0) + disp
+    cols = list(forces_format.required_columns(kin.stage if kin.stage in forces_format.STAGES else None))
+    data = [by_name[c] for c in cols]
+    cols += BOOKKEEPING
     data += [steps.astype(float), ncont.astype(float)]
     return cols, np.column_stack(data)
 
@@ -172,7 +176,7 @@ def format_csv(cols: list[str], rows: np.ndarray) -> str:
     for r in rows:
         vals = []
         for c, v in zip(cols, r):
-            vals.append(str(int(v)) if c in ("step", "shell_contacts") else f"{v:.10g}")
+            vals.append(str(int(v)) if c in BOOKKEEPING else f"{v:.10g}")
         out.append(",".join(vals))
     return "\n".join(out) + "\n"
 

@@ -25,6 +25,8 @@ def inputs(results: str, engine: str) -> dict:
         "foot": f"{results}/meshes/{{case}}_foot.stl",
         "profile": f"{results}/meshes/{{case}}_profile.csv",
         "code": sorted(str(p) for p in Path(__file__).parent.glob("*.py")),
+        # the shared deck blocks (liggghts_inputs/inc.*): an edit reruns every stage
+        "blocks": sorted(f"liggghts_inputs/{p.name}" for p in (Path(__file__).parent.parent / "liggghts_inputs").glob("inc.*.liggghts")),
     }
 
 

@@ -269,6 +269,8 @@ def _file_digest(p: Path) -> str:
 def fingerprint(p: Plan) -> str:
     h = hashlib.sha256()
     h.update(p.deck.read_bytes())
+    for block in liggghts.deck_blocks(p.deck):
+        h.update(block.read_bytes())
     h.update(json.dumps({k: v for k, v in p.variables.items() if k not in _CONTROL}, sort_keys=True,
                         default=str).encode())
     for name in sorted(p.extra_files):

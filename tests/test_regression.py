@@ -2,24 +2,24 @@
 
 The default target (`snakemake all`, quick scale) runs here as a user runs it
 (incrementally: stages already made by other tests are reused), then its
-`results/quick/summary.csv` is compared with `tests/reference/quick_summary.csv`.
+`summary.csv` is compared with `tests/reference/quick_summary.csv`, the summary
+of the configured packing seed.
 
-Tolerances, and why:
+Tolerances come from measurement, not from judgement:
+`tests/reference/measure_spread.py` ran the quick study at three packing seeds
+and wrote `quick_spread.csv` (per quantity: the seeds' values, mean, standard
+deviation, tolerance = max(3 sd, floor), the sign where all seeds agree, and
+whether the quantity can be checked at all) and `quick_orderings.csv` (which
+case is larger, where that holds on every seed). Here:
+
 - the table's shape is exact: the same (case, quantity) rows, units and paper values;
-- settings-driven kinematics are tight: the opening reaches 2 x 2.5 mm / 25 mm =
-  20 % (1e-3); the penetration depth depends on the bed surface, which another CPU's
-  rounding may shift by a fraction of a grain: 0.3 D50 (3.4 mm at quick);
-- forces are DEM outputs of a 2,000-grain bed with about two grains across the
-  shell: serial reruns on one machine are bit-identical (tests/test_study_runs.py),
-  but the dynamics are chaotic, so a different CPU or libm (or a different packing)
-  gives another force history. Two quick beds measured here (the epsd2 bed of 02:26
-  and the rrlinear bed of 03:00, case 1) gave tip resistance 1056 vs 1200 kPa and foot
-  force before opening 686 vs 816 N, after opening 157 vs 363 N: within a factor 2.3.
-  So a force passes if it is within a factor 3 of the reference, or both are below a
-  floor where single-grain contacts dominate; a sign flip of a large force, a unit
-  error (x1000) or a lost stage fails. The uplift quantities, whose sign changes
-  from bed to bed at this scale (-2.7 N vs +21.8 N), are checked for presence and
-  finiteness only.
+- every checked quantity is within its tolerance of the reference;
+- every quantity with a stable sign has that sign;
+- every ordering of case 1 against case 2 that held on all seeds holds.
+
+A quantity whose seed-to-seed spread exceeds its own mean is not compared (it is
+listed in the spread table with ``checked`` false): such a row can only be
+checked for NaN, which would test nothing.
 """
 from __future__ import annotations
 
@@ -28,42 +28,24 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import pytest
 
 from burrow import REPO
 
 ENGINE = REPO / "results" / "engine" / "liggghts"
-REFERENCE = Path(__file__).parent / "reference" / "quick_summary.csv"
+HERE = Path(__file__).parent / "reference"
+REFERENCE = HERE / "quick_summary.csv"
+SPREAD = HERE / "quick_spread.csv"
+ORDERINGS = HERE / "quick_orderings.csv"
 SUMMARY = REPO / "results" / "quick" / "summary.csv"
+KEY = ["case", "quantity"]
 
 pytestmark = [
     pytest.mark.engine,
     pytest.mark.slow,
     pytest.mark.skipif(not ENGINE.exists(), reason="engine not built (snakemake --cores 2 engine)"),
 ]
-
-# quantity -> (kind, floor): kind "factor3" (floor in the quantity's unit), "abs" (absolute tolerance),
-# "finite" (presence only)
-RULES = {
-    "tip_resistance_end_penetration": ("factor3", 200.0),
-    "foot_force_end_penetration": ("factor3", 100.0),
-    "shell_force_mean_penetration": ("factor3", 20.0),
-    "foot_force_before_opening": ("factor3", 100.0),
-    "foot_force_after_opening": ("factor3", 100.0),
-    "expansion_force_at_max_increment": ("factor3", 100.0),
-    "expansion_force_at_12pct": ("factor3", 100.0),
-    "penetration_depth_end": ("abs", 3.4),
-    "max_diameter_increment": ("abs", 1e-3),
-    "qc_fit_r2": ("finite", None),
-    "qc_fit_c0": ("finite", None),
-    "qc_fit_c1": ("finite", None),
-    "qc_fit_c2": ("finite", None),
-    "shell_force_uplift_min": ("finite", None),
-    "shell_force_uplift_stable": ("finite", None),
-    "uplift_displacement_first_negative": ("any", None),
-}
 
 
 @pytest.fixture(scope="module")
@@ -74,36 +56,50 @@ def summary() -> pd.DataFrame:
     return pd.read_csv(SUMMARY)
 
 
+def test_spread_table_is_consistent():
+    """The committed tolerances are what the committed seed values imply."""
+    spread = pd.read_csv(SPREAD)
+    seeds = [c for c in spread.columns if c.startswith("seed_")]
+    assert len(seeds) >= 3
+    ref = pd.read_csv(REFERENCE).merge(spread, on=KEY)
+    assert len(ref) == len(spread)
+    # the reference is the first seed's run
+    same = (ref["value"] - ref[seeds[0]]).abs() <= 1e-9 * ref["value"].abs().clip(lower=1)
+    assert (same | ref["value"].isna()).all()
+    sd = spread[seeds].std(axis=1, ddof=1)
+    assert (spread["tolerance"] >= 3 * sd * (1 - 1e-5)).all()
+    assert spread["checked"].sum() >= len(spread) // 2, "most quantities should be checkable"
+
+
 def test_summary_has_the_reference_rows(summary):
     ref = pd.read_csv(REFERENCE)
     assert list(summary.columns) == ["case", "quantity", "value", "unit", "paper_value"]
-    key = ["case", "quantity"]
-    assert sorted(map(tuple, summary[key].values)) == sorted(map(tuple, ref[key].values))
-    merged = summary.merge(ref, on=key, suffixes=("", "_ref"))
+    assert sorted(map(tuple, summary[KEY].values)) == sorted(map(tuple, ref[KEY].values))
+    merged = summary.merge(ref, on=KEY, suffixes=("", "_ref"))
     assert (merged["unit"] == merged["unit_ref"]).all()
     same_paper = (merged["paper_value"].isna() & merged["paper_value_ref"].isna()) | (
         merged["paper_value"] == merged["paper_value_ref"])
     assert same_paper.all()
 
 
-def test_summary_values_match_the_reference(summary):
-    ref = pd.read_csv(REFERENCE).set_index(["case", "quantity"])
+def test_summary_values_within_the_seed_spread(summary):
+    spread = pd.read_csv(SPREAD)
+    merged = summary.merge(pd.read_csv(REFERENCE)[KEY + ["value"]], on=KEY, suffixes=("", "_ref")).merge(spread, on=KEY)
     bad = []
-    for _, row in summary.iterrows():
-        q = row["quantity"]
-        kind, tol = RULES.get(q, ("finite", None))
-        v, r = float(row["value"]), float(ref.loc[(row["case"], q), "value"])
-        if kind == "any":
-            continue
-        if kind == "finite":
-            ok = math.isfinite(v)
-        elif kind == "abs":
-            ok = abs(v - r) <= tol
-        else:  # factor3
-            if abs(v) < tol and abs(r) < tol:
-                ok = True
-            else:
-                ok = np.sign(v) == np.sign(r) and 1 / 3 <= abs(v) / max(abs(r), 1e-300) <= 3
-        if not ok:
-            bad.append(f"{row['case']}.{q}: {v:.6g} vs reference {r:.6g} ({kind}, {tol})")
+    for _, r in merged[merged["checked"]].iterrows():
+        v, ref, tol = float(r["value"]), float(r["value_ref"]), float(r["tolerance"])
+        if not (math.isfinite(v) and abs(v - ref) <= tol):
+            bad.append(f"{r['case']}.{r['quantity']}: {v:.6g} vs reference {ref:.6g} (tolerance {tol:.3g} "
+                       f"= max(3 sd, floor) over {int(r['n'])} seeds)")
+        if r["sign"] != 0 and math.copysign(1, v) != r["sign"]:
+            bad.append(f"{r['case']}.{r['quantity']}: {v:.6g} has the wrong sign (every seed gave {int(r['sign']):+d})")
+    assert not bad, "\n".join(bad)
+
+
+def test_case_orderings_that_held_on_every_seed(summary):
+    orders = pd.read_csv(ORDERINGS)
+    table = summary.set_index(KEY)["value"]
+    bad = [f"{o.quantity}: {o.smaller} {table[(o.smaller, o.quantity)]:.6g} is not below "
+           f"{o.larger} {table[(o.larger, o.quantity)]:.6g}"
+           for o in orders.itertuples() if not table[(o.smaller, o.quantity)] < table[(o.larger, o.quantity)]]
     assert not bad, "\n".join(bad)
