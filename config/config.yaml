@@ -147,6 +147,20 @@ opening:
 uplift:
   speed_m_s: 0.01                # shell only, opened (paper 1 cm/s)
   duration_s: 0.2
+# The burrowing cycle with shell contraction (issue 15, config/schema/cycle.yaml):
+# results/{scale}/{case}/cycle/; `snakemake --cores 2 cycle`
+cycle:
+  cycles: 3
+  shell_open_dr_m: 0.0025        # paper's Set 2 opening, 2.5 mm at 1 cm/s
+  shell_close_dr_m: null         # null = back to the initial radius
+  shell_rate_m_s: 0.01
+  foot_probe_dz_m: 0.01
+  foot_speed_m_s: 0.01
+  foot_dilate_dr_m: 0.0025
+  foot_contract_dr_m: null       # null = back to the initial radius
+  foot_rate_m_s: 0.01
+  shell_pull_dz_m: null          # null = foot_probe_dz_m (the gap closes again)
+  shell_speed_m_s: 0.01
 output:
   force_interval_s: 0.005        # forces.csv rows (and F_exp contact dumps)
   restart_interval_s: 0.05       # resume points
