@@ -311,7 +311,8 @@ def run_phase(cfg: dict, pl: Plan, p: Phase, previous: Path, *, ranks: int = 1,
     else:
         for f in list(d.glob("forces_raw.*.txt")) + list(d.glob("wall_contacts.*.dump")):
             f.unlink()
-        for f in ("final.restart", "particles_end.dump", "shell_end.stl", "foot_end.stl"):
+        for f in ["final.restart", "particles_end.dump", "shell_end.stl", "foot_end.stl",
+                  *d.glob("*_end.*.stl")]:
             (d / f).unlink(missing_ok=True)
         shutil.rmtree(d / "restart", ignore_errors=True)
         state = {"fingerprint": fp, "attempts": [], "done": False}
@@ -326,6 +327,8 @@ def run_phase(cfg: dict, pl: Plan, p: Phase, previous: Path, *, ranks: int = 1,
                  echo=False, extra_files=files)
     state["attempts"][-1]["wall_s"] = time.time() - t0
     if stop_at_s is None:
+        for body in ("shell", "foot"):
+            (d / f"{body}_end.{p.step_end}.stl").replace(d / f"{body}_end.stl")
         state["done"] = True
         for f in (d / "restart").glob("*.restart"):
             f.unlink()
@@ -351,11 +354,22 @@ def _body_sums(c: np.ndarray) -> dict:
     return out
 
 
-def phase_rows(d: Path, p: Phase, dt: float, dr0: tuple[float, float]) -> list[dict]:
-    """The forces.csv rows of one finished phase (from its raw and contact outputs)."""
+def _raw(d: Path) -> np.ndarray:
     state = json.loads((d / "attempts.json").read_text())
-    raw = F.merge_parts([(a["start_step"], F.read_raw(d / f"forces_raw.{a['part']}.txt"))
-                         for a in state["attempts"]])
+    return F.merge_parts([(a["start_step"], F.read_raw(d / f"forces_raw.{a['part']}.txt"))
+                          for a in state["attempts"]])
+
+
+def phase_rows(d: Path, p: Phase, dt: float, dr0: tuple[float, float], z0: tuple[float, float]) -> list[dict]:
+    """The forces.csv rows of one finished phase (from its raw and contact outputs).
+
+    Positions: z0 = (shell, foot) = (tip z at the cycle's start, minus the
+    engine's reference-point z of each mesh there): the engine's reference
+    point (fix mesh/surface/stress, carried by the movers and the restarts)
+    plus z0 is the height of each body's tip as assembled (the foot's tip; for
+    the shell, where the tip is when the foot is home)."""
+    state = json.loads((d / "attempts.json").read_text())
+    raw = _raw(d)
     walls = F.merge_dumps([(a["start_step"], F.read_local_dump(d / f"wall_contacts.{a['part']}.dump"))
                            for a in state["attempts"]])
     rows = []
@@ -373,7 +387,7 @@ def phase_rows(d: Path, p: Phase, dt: float, dr0: tuple[float, float]) -> list[d
         foot_fz = b["foot_fz"] + b["stem_fz"]
         rows.append({
             "time_s": s * dt, "step": s, "cycle": p.cycle, "phase": p.name,
-            "shell_z_m": r[8], "foot_z_m": r[9], "shell_dr_m": shell_dr, "foot_dr_m": foot_dr,
+            "shell_z_m": z0[0] + r[8], "foot_z_m": z0[1] + r[9], "shell_dr_m": shell_dr, "foot_dr_m": foot_dr,
             "shell_vz_m_s": p.vz_shell, "foot_vz_m_s": p.vz_foot, "shell_vr_m_s": p.vr_shell,
             "foot_vr_m_s": p.vr_foot,
             "shell_force_N": b["shell_fz"], "foot_force_N": foot_fz, "stem_force_N": b["stem_fz"],
@@ -436,7 +450,10 @@ def run(cfg: dict, case: str, *, ranks: int = 1, log: str | Path | None = None,
         d = run_phase(cfg, pl, p, previous, ranks=ranks, log=pl.rundir / "phases" / p.label / "screen.log")
         with open(log, "a") as f:
             f.write(f"[cycle {time.strftime('%H:%M:%S')}] {p.label} done (steps {p.step_start}-{p.step_end})\n")
-        prow = phase_rows(d, p, float(pl.base["dt"]), dr)
+        if k == 0:
+            first = _raw(d)[0]
+            z0 = (pl.meta["tip_z0_m"] - first[8], pl.meta["tip_z0_m"] - first[9])
+        prow = phase_rows(d, p, float(pl.base["dt"]), dr, z0)
         rows += prow
         dr = (prow[-1]["shell_dr_m"], prow[-1]["foot_dr_m"])
         info = {"cycle": p.cycle, "phase": p.name, "step_start": p.step_start, "step_end": p.step_end,
