@@ -6,7 +6,8 @@ cycle_summary.csv, one row per cycle:
 - shell_slip_mean_m / foot_slip_mean_m: slip of each anchor while it holds: the
   mean vertical displacement, relative to the held anchor, of the grains that
   touched it when the hold began (shell: while the foot probes; foot: while the
-  shell is pulled down); + = the grains moved up past the anchor;
+  shell is pulled down); + = the grains moved up past the anchor; NaN when no
+  grain touched it (<body>_slip_grains = how many did);
 - <phase>_peak_shell_N, <phase>_mean_shell_N, <phase>_peak_foot_N,
   <phase>_mean_foot_N: the vertical soil force on each body during each phase
   (peak = largest magnitude, with its sign);
@@ -83,6 +84,7 @@ def summary_rows(forces_csv: str | Path, report: dict, penetration_csv: str | Pa
             s = slips.get((k, phase)) or {}
             row[f"{body}_slip_mean_m"] = s.get("slip_mean_m", float("nan"))
             row[f"{body}_slip_max_m"] = s.get("slip_max_m", float("nan"))
+            row[f"{body}_slip_grains"] = s.get("grains", 0)
         work = 0.0
         for phase in PHASES:
             m = in_cycle & (f["phase"] == phase)

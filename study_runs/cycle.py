@@ -184,7 +184,7 @@ def plan(cfg: dict, case: str, *, results: str | Path | None = None, sample_dir:
     # the opening stage's plan has every shared variable (contact law, chamber, dt)
     # and the burial's state as its previous.restart; the cycle runs in its own folder
     base_plan = stages.plan(cfg, "opening", case, results=results, sample_dir=sample_dir,
-                            mesh_dir=mesh_dir, rundir=rundir.parent / "opening")
+                            mesh_dir=mesh_dir, rundir=results / case / "opening")
     v = {k: val for k, val in base_plan.variables.items()
          if k not in ("v_open", "t_open", "n_frames", "restart_in")}
     meta = base_plan.meta
