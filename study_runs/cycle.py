@@ -437,7 +437,8 @@ def run(cfg: dict, case: str, *, ranks: int = 1, log: str | Path | None = None,
             raise FileNotFoundError(f"{src} is missing (input of the cycle stage: run the burial first)")
     stem = stem_triangles(pl.meta["stem_radius_m"], pl.meta["stem_z0_m"], pl.meta["stem_length_m"], 48)
     stem_file = pl.rundir / "stem.stl"
-    if not stem_file.exists() or not np.allclose(G.read_stl(stem_file), stem, atol=1e-12):
+    old = G.read_stl(stem_file) if stem_file.exists() else None
+    if old is None or old.shape != stem.shape or not np.allclose(old, stem, atol=1e-12):
         G.write_stl(stem_file, stem, "stem")
     log = Path(log) if log else pl.rundir / "cycle.log"
     previous = Path(pl.extra["burial.restart"])
