@@ -10,4 +10,4 @@ from meshes import checks as _mesh_checks  # noqa: E402,F401
 from discrepancy import checks as _discrepancy_checks  # noqa: E402,F401
 from sample_prep import checks as _sample_checks  # noqa: E402,F401
 from study_runs import checks as _study_checks  # noqa: E402,F401
-from study_runs import cycle_checks as _cycle_checks  # noqa: E402,F401
+from burrow_cycle import checks as _cycle_checks  # noqa: E402,F401

@@ -32,7 +32,7 @@ from burrow import REPO
 from burrow import config as burrow_config
 from burrow.config import ConfigError
 from postprocess import cycle as pcycle
-from study_runs import cycle
+from burrow_cycle import driver as cycle
 from study_runs import geometry as G
 
 ENGINE = REPO / "results" / "engine" / "liggghts"

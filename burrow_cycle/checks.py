@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from burrow.config import register_check
 
-from . import cycle
+from . import driver as cycle
 
 
 @register_check

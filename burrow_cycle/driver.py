@@ -40,9 +40,9 @@ from burrow import inertial
 from burrow import liggghts
 from burrow.config import ConfigError
 
-from . import forces as F
-from . import geometry as G
-from . import stages
+from study_runs import forces as F
+from study_runs import geometry as G
+from study_runs import stages
 
 DECK = REPO / "liggghts_inputs" / "in.cycle.liggghts"
 PHASES = ("shell_opens", "foot_probes", "foot_dilates", "shell_closes", "shell_pulled", "foot_contracts")
@@ -111,7 +111,7 @@ def phases(cfg: dict) -> list[Phase]:
 
 def check_settings(cfg: dict) -> None:
     """Checks that need only the settings (registered with burrow.config in
-    cycle_checks.py): the bodies never overlap, no radius below its initial one,
+    burrow_cycle/checks.py): the bodies never overlap, no radius below its initial one,
     whole output intervals."""
     if "cycle" not in cfg:
         return
