@@ -2,6 +2,7 @@
 # Thin on purpose: load and validate the configuration, then one rule file per stage.
 import sys
 
+from burrow import checks as burrow_checks
 from burrow import config as burrow_config
 
 
@@ -10,8 +11,8 @@ configfile: "config/config.yaml"
 
 
 try:
-    # command-line --config values win over the scale preset (see burrow/config.py)
-    CFG = burrow_config.resolve(config, workflow.config_settings.config)
+    # command-line --config values (and set="a.b=1 ...") win over the scale preset (burrow/config.py)
+    CFG = burrow_config.resolve(config, workflow.config_settings.config, checks=burrow_checks.ALL)
 except burrow_config.ConfigError as err:
     sys.exit(f"Configuration error (nothing was run):\n{err}")
 
@@ -31,3 +32,11 @@ include: "rules/report.smk"
 include: "rules/calibrate.smk"
 include: "rules/discrepancy.smk"
 include: "rules/bench.smk"
+
+
+# The default target: `snakemake --cores N` runs it. Defined here, not in a rule
+# file, because Snakemake never takes the default target from an included file.
+rule all:
+    default_target: True
+    input:
+        ALL_TARGETS,

@@ -48,8 +48,10 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--particles", type=int, default=20000)
     ap.add_argument("--workdir", type=Path, default=None)
+    ap.add_argument("--engine", type=Path, default=OURS, help="our build (engine.binary)")
     args = ap.parse_args(argv)
-    for b in (OURS, STOCK):
+    ours = args.engine if args.engine.is_absolute() else REPO / args.engine
+    for b in (ours, STOCK):
         if not b.exists():
             sys.exit(f"missing engine {b}: build ours with 'snakemake --cores 2 engine'; the stock one comes with apt-get install liggghts")
 
@@ -62,10 +64,10 @@ def main(argv=None) -> int:
         run(STOCK, "in.bench_bed.liggghts", work, n_particles=args.particles)
 
     variants = {
-        "a: ours, pfc/linear + epsd2": (OURS, "pfc/linear", "epsd2"),
-        "b: ours, hooke/stiffness + epsd2": (OURS, "hooke/stiffness", "epsd2"),
+        "a: ours, pfc/linear + epsd2": (ours, "pfc/linear", "epsd2"),
+        "b: ours, hooke/stiffness + epsd2": (ours, "hooke/stiffness", "epsd2"),
         "c: stock, hooke/stiffness + epsd2": (STOCK, "hooke/stiffness", "epsd2"),
-        "d: ours, pfc/linear + rrlinear (the study's law)": (OURS, "pfc/linear", "rrlinear"),
+        "d: ours, pfc/linear + rrlinear (the study's law)": (ours, "pfc/linear", "rrlinear"),
     }
     rates: dict[str, list[float]] = {k: [] for k in variants}
     atoms = 0

@@ -99,17 +99,19 @@ def main(argv=None) -> int:
     ap.add_argument("--run", action="store_true", help="rerun the quick study first (snakemake --forceall --cores 1 all)")
     ap.add_argument("--log", type=Path, default=None)
     ap.add_argument("--scale", default="quick")
+    ap.add_argument("--results-root", type=Path, default=REPO / "results", help="the pipeline's results_root")
     args = ap.parse_args(argv)
     if args.run:
         before = set((REPO / ".snakemake" / "log").glob("*.snakemake.log"))
         subprocess.run([str(Path(sys.executable).with_name("snakemake")), "--cores", "1", "--forceall",
-                        "--config", f"scale={args.scale}", "--", "all"], cwd=REPO, check=True)
+                        "--config", f"scale={args.scale}", f"results_root={args.results_root}", "--", "all"],
+                       cwd=REPO, check=True)
         new = sorted(set((REPO / ".snakemake" / "log").glob("*.snakemake.log")) - before)
         args.log = new[-1]
     log = (args.log or latest_log()).resolve()
     t0, t1, jobs = parse_log(log)
     wall = (t1 - t0).total_seconds()
-    engine = engine_seconds(REPO / "results" / args.scale, t0, t1)
+    engine = engine_seconds(args.results_root / args.scale, t0, t1)
     per_rule: dict[str, float] = defaultdict(float)
     for rule, a, b in jobs.values():
         per_rule[rule] += (b - a).total_seconds()

@@ -3,8 +3,9 @@ import os
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-# the project's shared folder (study spec, measured data) sits beside the clone
-SHARED = Path(os.environ.get("BURROW_SHARED", REPO.parent / "shared"))
+# the measured data and gradings the study uses live in the repository (data/README.md);
+# BURROW_DATA points the readers at another copy
+DATA = Path(os.environ.get("BURROW_DATA", REPO / "data"))
 
 # The engine is linked with Open MPI. Started without mpirun it runs as an MPI
 # singleton, which by default spawns a helper daemon (orted); with several

@@ -5,18 +5,24 @@ and merged here, so every stage documents its own settings (type, range,
 default, description). Loading a configuration:
 
 1. read ``config/config.yaml`` (or the file given) and the command-line overrides
-   (Snakemake has already merged ``--config`` into the dictionary it passes);
+   (Snakemake has already merged ``--config`` into the dictionary it passes); a
+   ``set="engine.mpi_ranks=16 contact.friction_deg=30"`` override sets nested keys
+   by their dotted path (Snakemake's ``--config`` takes top-level keys only);
 2. deep-merge ``scales[<scale>]`` over it, so any setting can depend on the scale;
 3. validate against the merged schema, filling defaults;
-4. run the cross-field checks (``check_*`` functions registered by stages).
+4. run the cross-field checks handed over by the caller (``checks=``; the stages'
+   checks are collected in :mod:`burrow.checks`, which imports this module, not
+   the other way round, so loading the configuration imports no stage code).
 
 Errors are raised as :class:`ConfigError` with the key path and the allowed values.
 """
 from __future__ import annotations
 
 import copy
+import difflib
 from pathlib import Path
-from typing import Any, Callable
+import shlex
+from typing import Any, Callable, Iterable
 
 import jsonschema
 import yaml
@@ -77,9 +83,25 @@ def _extend_with_default(validator_class):
 _Validator = _extend_with_default(jsonschema.Draft7Validator)
 
 
+def _unknown_keys(err: jsonschema.ValidationError) -> list[str]:
+    """One line per key that the schema does not know (a typo), naming the keys it knows."""
+    s = err.schema if isinstance(err.schema, dict) else {}
+    known = sorted(s.get("properties", {}))
+    extra = [k for k in err.instance if k not in known] if isinstance(err.instance, dict) else []
+    lines = []
+    for key in extra:
+        path = ".".join([*(str(p) for p in err.absolute_path), str(key)])
+        close = difflib.get_close_matches(str(key), known, n=1)
+        hint = f"; did you mean {close[0]}?" if close else ""
+        lines.append(f"invalid setting {path}: unknown key (allowed keys: {', '.join(known)}{hint})")
+    return lines
+
+
 def _describe(err: jsonschema.ValidationError) -> str:
     path = ".".join(str(p) for p in err.absolute_path) or "(top level)"
     s = err.schema if isinstance(err.schema, dict) else {}
+    if err.validator == "additionalProperties" and _unknown_keys(err):
+        return "\n".join(_unknown_keys(err))
     allowed = []
     if "enum" in s:
         allowed.append("one of " + ", ".join(map(str, s["enum"])))
@@ -101,9 +123,14 @@ _CHECKS: list[Callable[[dict], None]] = []
 
 
 def register_check(fn: Callable[[dict], None]) -> Callable[[dict], None]:
-    """Register a cross-field check ``fn(cfg)`` that raises ConfigError."""
+    """Register a cross-field check ``fn(cfg)`` that raises ConfigError (see burrow.checks)."""
     _CHECKS.append(fn)
     return fn
+
+
+def registered_checks() -> tuple[Callable[[dict], None], ...]:
+    """The checks registered so far (by the stage modules imported so far)."""
+    return tuple(_CHECKS)
 
 
 def _parse_cli(value):
@@ -118,33 +145,85 @@ def _parse_cli(value):
     return value
 
 
-def resolve(raw: dict, overrides: dict | None = None, schema: dict | None = None) -> dict:
+SET_KEY = "set"
+_SET_FORM = "space-separated KEY.PATH=VALUE items, e.g. set=\"engine.mpi_ranks=16 contact.friction_deg=30\""
+
+
+def parse_set(text) -> dict:
+    """``"engine.mpi_ranks=16 contact.friction_deg=30"`` -> nested overrides.
+
+    Values are read as YAML (``16`` an integer, ``[1, 2]`` a list, ``null``);
+    the keys are validated later, like every other setting.
+    """
+    if not isinstance(text, str):
+        raise ConfigError(f"invalid setting {SET_KEY}: {text!r} (allowed: {_SET_FORM})")
+    try:
+        items = shlex.split(text)
+    except ValueError as err:
+        raise ConfigError(f"invalid setting {SET_KEY}: {err} in {text!r} (allowed: {_SET_FORM})") from None
+    out: dict = {}
+    for item in items:
+        key, eq, value = item.partition("=")
+        path = key.split(".")
+        if not eq or not all(p.strip() for p in path):
+            raise ConfigError(f"invalid setting {SET_KEY}: {item!r} (allowed: {_SET_FORM})")
+        node = out
+        for p in path[:-1]:
+            node = node.setdefault(p, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"invalid setting {SET_KEY}: {key!r} sets a value and a key below it")
+        node[path[-1]] = _parse_cli(value)
+    return out
+
+
+def _overrides(overrides: dict | None) -> dict:
+    """Command-line overrides with the ``set=`` entry expanded (it wins over the rest)."""
+    overrides = dict(overrides or {})
+    over = _parse_cli({k: v for k, v in overrides.items() if k != SET_KEY})
+    if SET_KEY in overrides:
+        over = deep_merge(over, parse_set(overrides[SET_KEY]))
+    return over
+
+
+def all_checks() -> tuple[Callable[[dict], None], ...]:
+    """Every stage's cross-field checks (imported here, late, so that importing this
+    module loads no stage code; the Snakefile passes ``burrow.checks.ALL`` itself)."""
+    from . import checks
+
+    return checks.ALL
+
+
+def resolve(raw: dict, overrides: dict | None = None, schema: dict | None = None,
+            checks: Iterable[Callable[[dict], None]] | None = None) -> dict:
     """Apply the scale preset, then the user's overrides; validate, fill defaults, check.
 
     Precedence, lowest first: the configuration file, ``scales.<scale>`` of it,
     the overrides (``snakemake --config``), so a command-line value always wins.
+    ``checks``: the cross-field checks to run after the schema, each raising
+    ConfigError; None = every stage's (:func:`all_checks`), ``()`` = schema only.
     """
-    overrides = _parse_cli(dict(overrides or {}))
+    overrides = _overrides(overrides)
     raw = deep_merge(raw, overrides)
+    raw.pop(SET_KEY, None)  # a `set:` key in the file itself
     scale = raw.get("scale", "quick")
     scales = raw.get("scales", {})
-    if not isinstance(scales, dict) or scale not in scales:
-        raise ConfigError(
-            f"invalid setting scale: {scale!r} (allowed: one of {', '.join(sorted(scales)) or 'none defined'})"
-        )
+    if not isinstance(scales, dict) or not isinstance(scale, str) or scale not in scales:
+        names = ", ".join(sorted(scales)) if isinstance(scales, dict) else ""
+        raise ConfigError(f"invalid setting scale: {scale!r} (allowed: one of {names or 'none defined'})")
+    if not isinstance(scales[scale], dict):
+        raise ConfigError(f"invalid setting scales.{scale}: {scales[scale]!r} (allowed: type object)")
     cfg = deep_merge(deep_merge(raw, scales[scale]), overrides)
     schema = schema or load_schema()
     errors = sorted(_Validator(schema).iter_errors(cfg), key=lambda e: list(e.absolute_path))
     if errors:
         raise ConfigError("\n".join(_describe(e) for e in errors))
-    # import the stages' cross-field checks
-    from . import checks  # noqa: F401
-
-    for fn in _CHECKS:
+    for fn in all_checks() if checks is None else checks:
         fn(cfg)
     return cfg
 
 
-def load(path: Path | str = DEFAULT_CONFIG, overrides: dict | None = None) -> dict:
+def load(path: Path | str = DEFAULT_CONFIG, overrides: dict | None = None,
+         checks: Iterable[Callable[[dict], None]] | None = None) -> dict:
+    """Read a configuration file and :func:`resolve` it (``checks`` as there)."""
     raw = yaml.safe_load(Path(path).read_text())
-    return resolve(raw, overrides)
+    return resolve(raw, overrides, checks=checks)

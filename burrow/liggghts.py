@@ -50,11 +50,34 @@ def _fmt(v) -> str:
     return str(v)
 
 
+def available_cores() -> int:
+    """The cores this process may run on (its CPU affinity, e.g. a cluster job's share)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
 def command(deck: str, variables: Mapping[str, object], binary: Path, ranks: int = 1,
-            log: str = "log.liggghts") -> list[str]:
+            log: str = "log.liggghts", cores: int | None = None) -> list[str]:
+    """The engine's command line; ``ranks > 1`` starts it under mpirun.
+
+    More ranks than ``cores`` (default: :func:`available_cores`) is refused:
+    oversubscribed ranks wait on each other at every step, so the run would be
+    slower than with fewer ranks, and mpirun is never asked to allow it.
+    """
+    if not isinstance(ranks, int) or isinstance(ranks, bool) or ranks < 1:
+        raise LiggghtsError(f"invalid setting engine.mpi_ranks: {ranks!r} (allowed: an integer >= 1)")
+    cores = available_cores() if cores is None else cores
+    if ranks > cores:
+        raise LiggghtsError(
+            f"invalid setting engine.mpi_ranks: {ranks} exceeds the {cores} cores available to this job "
+            f"(allowed: range [1, {cores}]; give the job more cores, e.g. snakemake --cores {ranks})"
+        )
     cmd: list[str] = []
     if ranks > 1:
-        cmd = ["mpirun", "--oversubscribe", "-np", str(ranks)]
+        # slots = the hardware threads counted above (Open MPI's default counts physical cores)
+        cmd = ["mpirun", "--use-hwthread-cpus", "-np", str(ranks)]
         if os.geteuid() == 0:
             cmd.insert(1, "--allow-run-as-root")
     cmd += [str(binary), "-in", deck, "-log", log]

@@ -18,7 +18,7 @@ column                    meaning
 Extra columns are kept. :func:`read_tidy` raises :class:`MeasuredDataError`
 naming the missing column, or the column, test and row of a bad value.
 
-LEAP-2015 (``shared/data/ottawa_f65_leap2015/raw``): :func:`read_leap` converts
+LEAP-2015 (``data/ottawa_f65_leap2015/raw``): :func:`read_leap` converts
 the 16 GWU files to the same form, plus ``mode`` (TC|TE) and ``e0``:
 
 - ``sigma3_kPa`` = horizontal_stress - pore_pressure of row 1 (the cell's
@@ -44,10 +44,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import SHARED
+from . import DATA
 
 TIDY_COLUMNS = ("test", "sigma3_kPa", "axial_strain", "volumetric_strain", "deviator_kPa")
-LEAP_DIR = SHARED / "data" / "ottawa_f65_leap2015" / "raw"
+LEAP_DIR = DATA / "ottawa_f65_leap2015" / "raw"
 _LEAP_NAME = re.compile(r"ottawa_f65_(?P<mode>TC|TE)_e(?P<e>\d{3})_s(?P<s>\d+)$")
 
 

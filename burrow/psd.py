@@ -1,6 +1,6 @@
 """The particle size distribution (PSD) of Ottawa F65 sand, as data.
 
-The grading is a 9-point cumulative mass curve (``shared/data/ottawa_f65_grading``).
+The grading is a 9-point cumulative mass curve (``data/ottawa_f65_grading``).
 :func:`load_grading` cleans it; a :class:`Psd` is a cumulative *mass* distribution
 F(d) interpolated log-linearly between its points (mass fraction linear in ln d,
 the way grading curves are drawn), so every operation here is exact for that
@@ -30,9 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import SHARED
+from . import DATA
 
-GRADING_DIR_CANDIDATES = (SHARED / "data" / "ottawa_f65_grading",)
+GRADING_DIR_CANDIDATES = (DATA / "ottawa_f65_grading",)
 GRADING_FILE = "cumulative_mass.csv"
 
 #: Above this size the digitised curve is not monotone; the data README says to

@@ -57,7 +57,7 @@ def load_targets(cfg: dict) -> dict[float, pd.DataFrame]:
     """Measured TC curves to fit, keyed by nominal confining stress (kPa).
 
     ``calibration.measured.file`` (a tidy CSV, any laboratory) or the LEAP-2015
-    folder (``dir``, default the shared data) at void-ratio group ``e0``.
+    folder (``dir``, default the repository's data/) at void-ratio group ``e0``.
     """
     m = cfg["calibration"]["measured"]
     if m.get("file"):

@@ -1,7 +1,10 @@
 """Thin Snakemake script of the `calibrate` stage (rules/calibrate.smk): one function per rule.
 
 The rule hands the validated configuration over as ``params.cfg`` (so ``--config``
-overrides apply to the triaxial runs too); stdout/stderr go to the rule's log.
+overrides apply to the triaxial runs too) and the run cache as ``params.cache``
+(under the results root); stdout/stderr go to the rule's log. Each triaxial run
+uses ``engine.mpi_ranks`` ranks, so a job of ``threads`` cores runs
+``threads // mpi_ranks`` of them at a time.
 """
 # (no "from __future__" import: Snakemake prepends its preamble to this script)
 import contextlib
@@ -13,8 +16,13 @@ from calibration import report as cal_report
 from calibration import triaxial as cal_triaxial
 
 
+def _workers(smk, cfg):
+    return max(1, smk.threads // cfg["engine"]["mpi_ranks"])
+
+
 def calibration_fit(smk, cfg):
-    res = cal_fit.fit_reading(smk.wildcards.reading, cfg, smk.wildcards.cal_preset, workers=smk.threads)
+    res = cal_fit.fit_reading(smk.wildcards.reading, cfg, smk.wildcards.cal_preset, workers=_workers(smk, cfg),
+                              cache_root=smk.params.cache)
     atomic_write_text(smk.output[0], json.dumps(res, indent=1, default=float))
     print(f"{smk.wildcards.reading}: best misfit {res['best']['misfit']:.4f} at {res['best']['params']} "
           f"(Table 1 {res['table1_evaluation']['misfit']:.4f}), {len(res['evaluations'])} evaluations, "
@@ -22,7 +30,7 @@ def calibration_fit(smk, cfg):
 
 
 def calibration_report(smk, cfg):
-    doc = cal_report.write(smk.input.fits, cfg, smk.output.json, smk.output.png)
+    doc = cal_report.write(smk.input.fits, cfg, smk.output.json, smk.output.png, cache_root=smk.params.cache)
     print(f"kept {doc['kept_reading']}: misfit {doc['misfit']:.4f} (Table 1 {doc['table1_misfit']:.4f})")
 
 
@@ -30,7 +38,8 @@ def triaxial_run(smk, cfg):
     job = json.loads(open(smk.input.params).read())
     curve, meta = cal_triaxial.simulate(job.get("params", {}), job["sigma3_kPa"],
                                         preset=job.get("preset", cfg["calibration"]["preset"]),
-                                        seed=job.get("seed", 1), return_meta=True)
+                                        seed=job.get("seed", 1), cache_root=smk.params.cache,
+                                        return_meta=True)
     atomic_write_text(smk.output.meta, json.dumps(meta, indent=1, default=float))
     atomic_write_text(smk.output.curve, curve.to_csv(index=False))
 

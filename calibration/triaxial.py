@@ -464,7 +464,7 @@ def _run_into(rundir: Path, params: dict, sigma3_kPa: float, preset: dict, seed:
     write_plates(rundir, spec["w"], spec["h"], oversize)
     variables, inertial, rate = deck_variables(params, sigma3_kPa, preset, spec, cfg)
     variables["seed"] = int(seed)
-    log = liggghts.run(DECK, rundir, variables, binary=binary, ranks=1, echo=False)
+    log = liggghts.run(DECK, rundir, variables, binary=binary, ranks=int(cfg["engine"]["mpi_ranks"]), echo=False)
     curve, raw, state = postprocess(rundir, preset)
     screen = (rundir / "screen.log").read_text()
     consol = _log_value(screen, "CONSOLIDATION END") or ""

@@ -1,8 +1,10 @@
 # Burrowing-DEM study: the one configuration file.
 # Every key is documented (type, range, default, description) in config/schema/*.yaml;
-# override on the command line with `snakemake --config key=value`, e.g. scale=paper.
+# override on the command line with `snakemake --config key=value`, e.g. scale=paper, and a
+# nested key with set="KEY.PATH=VALUE ...", e.g. --config set="engine.mpi_ranks=4 contact.friction_deg=30".
 
 scale: quick
+results_root: results            # every output goes under it (tests use a temporary one)
 
 engine:
   binary: results/engine/liggghts
@@ -40,7 +42,7 @@ cases:
     ls_mm: 150
     lc_mm: 21.65
 
-# Penetrator STL meshes, shared by every scale (results/meshes/)
+# Penetrator STL meshes, shared by every scale ({results_root}/meshes/)
 meshes:
   smallest_particle_radius_mm: 1.25   # assumed paper-scale fines cut: 0.1 mm x 25 / 2
   max_deviation_fraction: 0.02        # mesh within 2 % of that radius of the exact surface
@@ -106,7 +108,7 @@ calibration:
 measured: leap
 discrepancy:
   preset: quick                  # triaxial model preset of every DEM run (calibration.presets)
-  cache_root: results/discrepancy/cache
+  cache_root: null               # null = {results_root}/discrepancy/cache
   seed: 1
   noise_seeds: [2, 3, 4, 5]      # the DEM's own spread: baseline at these extra packings
   baseline:                      # spheres with friction only; E* is refitted, the rest held
@@ -127,7 +129,7 @@ discrepancy:
 
 # Study runs (SPEC §5-§7, config/schema/study.yaml): Set 1 direct penetration;
 # Set 2 burial (placement), shell opening, shell uplift. Results in
-# results/{scale}/{case}/{penetration,burial,opening,uplift}/forces.csv
+# {results_root}/{scale}/{case}/{penetration,burial,opening,uplift}/forces.csv
 study:
   mass_scaling: 1                # extra density scaling of the study runs (1 = none, paper)
 penetration:

@@ -9,6 +9,8 @@
 
 ``--dcfg`` is the JSON of the validated ``discrepancy`` configuration section
 (the rules pass it); without it the section is read from config/config.yaml.
+``--engine`` (design, verify, all) is the JSON of the ``engine`` section: the
+binary and the MPI ranks of every triaxial run (default: config/config.yaml's).
 """
 from __future__ import annotations
 
@@ -29,6 +31,14 @@ def _dcfg(text: str | None) -> dict:
         return json.loads(text)
     from burrow import config
     return config.load()["discrepancy"]
+
+
+def _set_engine(text: str | None) -> None:
+    """Run the triaxial model with the pipeline's engine settings (binary, MPI ranks)."""
+    if text:
+        from burrow import config
+        from calibration import triaxial
+        triaxial.set_cfg(config.load(overrides={"engine": json.loads(text)}, checks=()))
 
 
 def _write_csv(df: pd.DataFrame, out: str) -> None:
@@ -56,6 +66,7 @@ def main(argv=None) -> int:
             q.add_argument("--measured", required=True)
         if name in ("design", "verify", "all"):
             q.add_argument("--workers", type=int, default=None)
+            q.add_argument("--engine", default=None)
     sub.choices["design"].add_argument("--group", required=True)
     sub.choices["design"].add_argument("--out", required=True)
     for name in ("fit", "report"):
@@ -76,6 +87,7 @@ def main(argv=None) -> int:
         print(f"wrote {a.out}: {df['test'].nunique()} tests, {len(df)} rows")
         return 0
     dcfg = _dcfg(a.dcfg)
+    _set_engine(getattr(a, "engine", None))
     if a.step == "verify":
         fitres = json.loads(Path(a.fit).read_text())
         jobs = W.verify_jobs(fitres, dcfg)

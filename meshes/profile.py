@@ -27,7 +27,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from burrow.config import ConfigError
 
@@ -148,6 +147,8 @@ class Penetrator:
         # cached by hand: the dataclass is frozen
         f = self.__dict__.get("_pchip_cache")
         if f is None:
+            from scipy.interpolate import PchipInterpolator  # late: the config checks load this module
+
             f = PchipInterpolator(np.asarray(self.z_points), np.asarray(self.r_points))
             object.__setattr__(self, "_pchip_cache", f)
         return f

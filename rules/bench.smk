@@ -1,21 +1,24 @@
 # Stage: benchmarks. Speed is measured here, never in tests: each script
-# prints a table (kept in results/bench/).
+# prints a table (kept in {results_root}/bench/).
 
 
 rule bench_engine:
     conda:
         "../envs/burrow.yaml"
     input:
-        ENGINE,
+        engine=ENGINE,
         script="benchmarks/bench_engine.py",
+        # the decks the script copies and runs: an edit reruns the benchmark
+        decks=["benchmarks/in.bench_bed.liggghts", "benchmarks/in.bench_run.liggghts"],
     output:
-        "results/bench/engine.md",
+        f"{ROOT}/bench/engine.md",
     log:
-        "results/bench/engine.log",
+        f"{ROOT}/bench/engine.log",
     params:
         python=PYTHON,
     shell:
-        "{params.python} {input.script} --rounds 5 > {output}.part 2> {log} && mv {output}.part {output}"
+        "{params.python} {input.script} --rounds 5 --engine {input.engine:q} > {output}.part 2> {log} "
+        "&& mv {output}.part {output}"
 
 
 rule bench_dump_reader:
@@ -24,9 +27,9 @@ rule bench_dump_reader:
     input:
         script="benchmarks/bench_dump_reader.py",
     output:
-        "results/bench/dump_reader.md",
+        f"{ROOT}/bench/dump_reader.md",
     log:
-        "results/bench/dump_reader.log",
+        f"{ROOT}/bench/dump_reader.log",
     params:
         python=PYTHON,
     shell:
@@ -35,9 +38,9 @@ rule bench_dump_reader:
 
 rule bench:
     input:
-        "results/bench/engine.md",
-        "results/bench/dump_reader.md",
-        "results/bench/pipeline.md",
+        f"{ROOT}/bench/engine.md",
+        f"{ROOT}/bench/dump_reader.md",
+        f"{ROOT}/bench/pipeline.md",
 
 
 # The pipeline's own overhead, measured on the latest Snakemake run of the study
@@ -46,13 +49,16 @@ rule bench_pipeline:
     conda:
         "../envs/burrow.yaml"
     input:
-        rules.all.input,
+        ALL_TARGETS,
         script="benchmarks/bench_pipeline.py",
     output:
-        "results/bench/pipeline.md",
+        f"{ROOT}/bench/pipeline.md",
     log:
-        "results/bench/pipeline.log",
+        f"{ROOT}/bench/pipeline.log",
     params:
         python=PYTHON,
+        scale=SCALE,
+        root=lambda wildcards, output: Path(output[0]).parent.parent,
     shell:
-        "{params.python} {input.script} > {output}.part 2> {log} && mv {output}.part {output}"
+        "{params.python} {input.script} --scale {params.scale} --results-root {params.root:q} "
+        "> {output}.part 2> {log} && mv {output}.part {output}"

@@ -6,14 +6,16 @@
 #
 # One fit per reading of the paper's stiffness ratio is its own job; inside it, the runs
 # of each optimiser round go in parallel (threads = cores); every triaxial run is cached by its parameters in
-# results/calibration/cache/ (shared by the fits, the report and the discrepancy stage).
+# {results_root}/calibration/cache/ (shared by the fits and the report). Every triaxial run
+# uses engine.mpi_ranks ranks, so a fit runs threads // mpi_ranks of them at a time.
 # `triaxial_run` runs one test from a params.json, for workflows that want Snakemake to
-# schedule single runs: results/calibration/runs/{key}/params.json ->
+# schedule single runs: {results_root}/calibration/runs/{key}/params.json ->
 # {"params": {...}, "sigma3_kPa": 100, "preset": "quick", "seed": 1}.
 
 CAL_PRESET = CFG["calibration"]["preset"]
 CAL_READINGS = CFG["calibration"]["kratio_readings"]
-CAL_DIR = "results/calibration"
+CAL_DIR = f"{ROOT}/calibration"
+CAL_CACHE = f"{CAL_DIR}/cache"
 
 
 wildcard_constraints:
@@ -37,6 +39,7 @@ rule calibration_fit:
         f"{CAL_DIR}/{{cal_preset}}/fit_{{reading}}.json",
     params:
         cfg=CFG,
+        cache=CAL_CACHE,
     log:
         f"{CAL_DIR}/{{cal_preset}}/logs/fit_{{reading}}.log",
     # the triaxial runs of one optimiser round go in parallel inside the job (a process
@@ -56,6 +59,7 @@ rule calibration_report:
         png=f"{CAL_DIR}/{{cal_preset}}/calibration.png",
     params:
         cfg=CFG,
+        cache=CAL_CACHE,
     log:
         f"{CAL_DIR}/{{cal_preset}}/logs/report.log",
     script:
@@ -74,8 +78,9 @@ rule triaxial_run:
         meta=f"{CAL_DIR}/runs/{{key}}/meta.json",
     params:
         cfg=CFG,
+        cache=CAL_CACHE,
     log:
         f"{CAL_DIR}/runs/{{key}}/run.log",
-    threads: 1
+    threads: RANKS
     script:
         "../calibration/smk.py"

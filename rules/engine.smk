@@ -14,7 +14,7 @@ rule engine:
     output:
         ENGINE,
     log:
-        "results/engine/build.log",
+        f"{Path(ENGINE).parent}/build.log",
     threads: workflow.cores
     shell:
         "BURROW_BUILD_JOBS={threads} bash {input.script} {output} > {log} 2>&1"

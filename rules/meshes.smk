@@ -1,8 +1,8 @@
 # Stage: meshes. The penetrator of every case (config `cases:`) as closed STL
 # surfaces, shell and foot apart, made with gmsh; a report and a profile figure.
-# Shared by every scale, so the files live in results/meshes/, not results/{scale}/.
+# Shared by every scale, so the files live in {results_root}/meshes/, not {results_root}/{scale}/.
 
-MESH_DIR = "results/meshes"
+MESH_DIR = f"{ROOT}/meshes"
 MESH_CASES = sorted(CFG["cases"])
 
 

@@ -12,7 +12,7 @@ rule penetration:
     conda:
         "../envs/burrow.yaml"
     input:
-        **study_smk.inputs(RESULTS, ENGINE),
+        **study_smk.inputs(RESULTS, ENGINE, MESH_DIR),
         deck="liggghts_inputs/in.penetration.liggghts",
         bed=f"{RESULTS}/sample/bed.restart",
     output:

@@ -6,7 +6,7 @@ rule report:
     conda:
         "../envs/burrow.yaml"
     input:
-        rules.all.input,
+        ALL_TARGETS,
     output:
         f"{RESULTS}/report.html",
     log:
@@ -14,5 +14,7 @@ rule report:
     params:
         scale=SCALE,
         snakemake=SNAKEMAKE,
+        config=CLI_CONFIG,
     shell:
-        "{params.snakemake} --cores 1 --nolock --config scale={params.scale} --report {output} -- all > {log} 2>&1"
+        "{params.snakemake} --cores 1 --nolock --config {params.config} scale={params.scale} --report {output} -- all "
+        "> {log} 2>&1"

@@ -32,7 +32,8 @@ rule prepare_sample:
     run:
         from sample_prep.prepare import prepare
 
-        prepare(params.cfg, Path(output.report).parent, binary=input.engine, ranks=threads, log_path=log[0])
+        # engine.mpi_ranks itself, not `threads` (Snakemake caps that at --cores silently)
+        prepare(params.cfg, Path(output.report).parent, binary=input.engine, ranks=RANKS, log_path=log[0])
 
 
 rule sample:

@@ -16,14 +16,14 @@ def outputs(results: str, stage: str) -> dict:
     return {name.replace(".", "_"): f"{d}/{name}" for name in STAGE_FILES}
 
 
-def inputs(results: str, engine: str) -> dict:
+def inputs(results: str, engine: str, meshes: str = "results/meshes") -> dict:
     """Inputs every stage rule has: engine, sample report, meshes, the driver's code."""
     return {
         "engine": engine,
         "report": f"{results}/sample/sample_report.json",
-        "shell": "results/meshes/{case}_shell.stl",
-        "foot": "results/meshes/{case}_foot.stl",
-        "profile": "results/meshes/{case}_profile.csv",
+        "shell": f"{meshes}/{{case}}_shell.stl",
+        "foot": f"{meshes}/{{case}}_foot.stl",
+        "profile": f"{meshes}/{{case}}_profile.csv",
         "code": sorted(str(p) for p in Path(__file__).parent.glob("*.py")),
     }
 

@@ -12,14 +12,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from burrow import REPO, SHARED
+from burrow import DATA, REPO
 from burrow import measured as burrow_measured
 from calibration import fit as cfit
 from calibration import misfit as mf
 from calibration import optimise, triaxial
 
 ENGINE = REPO / "results" / "engine" / "liggghts"
-META = SHARED / "data" / "ottawa_f65_leap2015" / "tests_meta.csv"
+META = DATA / "ottawa_f65_leap2015" / "tests_meta.csv"
 
 
 # ----------------------------------------------------------- measured data

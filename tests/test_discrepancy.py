@@ -200,12 +200,13 @@ def test_snakemake_interface(workspace, tmp_path):
     shutil.copyfile(csv, data)
     # --rerun-triggers mtime: a change of the engine rule's metadata alone must not rebuild it here
     smk = [sys.executable, "-m", "snakemake", "--cores", str(WORKERS), "discrepancy", "--rerun-triggers", "mtime",
-           "--config", f"measured={data}", f"discrepancy={{cache_root: {workspace['dcfg']['cache_root']}}}"]
+           "--config", f"measured={data}", f"discrepancy={{cache_root: {workspace['dcfg']['cache_root']}}}",
+           f"results_root={tmp_path / 'results'}"]
     dry = subprocess.run(smk + ["-n"], cwd=REPO, capture_output=True, text=True)
     assert dry.returncode == 0, dry.stdout + dry.stderr
     if "rule engine:" in dry.stdout:
         pytest.skip("snakemake would rebuild the engine first")
-    out = REPO / "results" / "discrepancy" / data.stem
+    out = tmp_path / "results" / "discrepancy" / data.stem
     shutil.rmtree(out, ignore_errors=True)
     r = subprocess.run(smk, cwd=REPO, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]

@@ -219,7 +219,7 @@ properties:
           dir:
             type: [string, "null"]
             default: null
-            description: Folder of the LEAP-2015 CSV files; null = shared/data/ottawa_f65_leap2015/raw.
+            description: Folder of the LEAP-2015 CSV files; null = data/ottawa_f65_leap2015/raw.
           e0:
             type: number
             minimum: 0.3

@@ -9,6 +9,14 @@ properties:
       Named preset of the whole study. quick = a few thousand particles, for CI
       (minutes); medium = tens of thousands; paper = the paper's 343,125 particles.
       The preset's values come from `scales.<scale>` and override the base values.
+  results_root:
+    type: string
+    minLength: 1
+    default: results
+    description: >-
+      Folder of every output of the pipeline (relative to the repository, or absolute):
+      {results_root}/{scale}/ for the study, {results_root}/meshes, calibration, discrepancy,
+      bench. The engine is not under it: it lives where engine.binary says.
   scales:
     type: object
     description: Per-scale overrides, deep-merged over the base configuration.
@@ -22,18 +30,23 @@ properties:
       binary:
         type: string
         default: results/engine/liggghts
-        description: The LIGGGHTS binary built by the `engine` target (relative to the repository).
+        description: >-
+          The LIGGGHTS binary every simulation job runs and the `engine` target builds
+          (relative to the repository, or absolute).
       mpi_ranks:
         type: integer
         minimum: 1
         maximum: 4096
         default: 1
-        description: MPI ranks per simulation job (mpirun -np); also the rule's thread count.
+        description: >-
+          MPI ranks of every simulation (bed preparation, study stages, triaxial runs of the
+          calibration and discrepancy stages; mpirun -np); also a simulation rule's thread count.
+          More ranks than the job's cores is refused (mpirun is never asked to oversubscribe).
   contact:
     type: object
     default: {}
     additionalProperties: false
-    description: PFC linear contact law with rolling resistance (model pfc/linear + rolling_friction epsd2).
+    description: PFC linear contact law with rolling resistance (model pfc/linear + rolling_friction rrlinear).
     properties:
       effective_modulus_Pa:
         type: number

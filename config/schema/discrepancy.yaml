@@ -8,9 +8,9 @@ properties:
     description: >-
       Tidy CSV of measured triaxial curves (columns test, sigma3_kPa, axial_strain,
       volumetric_strain, deviator_kPa; strains as fractions, volumetric positive in
-      contraction). The report goes to results/discrepancy/<file stem>/. `leap` (default)
+      contraction). The report goes to {results_root}/discrepancy/<file stem>/. `leap` (default)
       = the LEAP-2015 Ottawa F65 TC tests that the rule discrepancy_leap converts to
-      results/discrepancy/ottawa_f65_TC_e<e0 x 1000>.csv (settings in discrepancy.leap).
+      {results_root}/discrepancy/ottawa_f65_TC_e<e0 x 1000>.csv (settings in discrepancy.leap).
   discrepancy:
     type: object
     default: {}
@@ -23,10 +23,12 @@ properties:
         default: quick
         description: Preset of the triaxial model (calibration.presets) used for every DEM run; quick is the CI preset.
       cache_root:
-        type: string
+        type: [string, "null"]
         minLength: 1
-        default: results/discrepancy/cache
-        description: Folder of the DEM run cache (runs keyed by their parameters, shared by every dataset).
+        default: null
+        description: >-
+          Folder of the DEM run cache (runs keyed by their parameters, shared by every dataset);
+          null = {results_root}/discrepancy/cache.
       seed:
         type: integer
         minimum: 1
