@@ -1,38 +1,188 @@
-"""The pipeline as users drive it (issue 6): every target dry-runs, bad
-configurations stop before any job with a message naming the key, the
-linter is clean."""
+"""The pipeline as users drive it (issues 6, 12, 17): every target plans its jobs
+in an empty results root, the default target is `all`, every simulation job
+honours engine.binary and engine.mpi_ranks and declares the decks it runs,
+bad configurations stop before any job with a one-line message naming the key
+(never a traceback), the linter is clean. Dry runs only: seconds each."""
 from __future__ import annotations
 
+import os
+import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+import yaml
 
 from burrow import REPO
 from burrow import config as bconfig
+from burrow import liggghts
+from conftest import ENGINE, SNAKEMAKE, snakemake
 
-SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
-TARGETS = ["all", "engine", "meshes", "sample", "paper", "calibrate", "discrepancy", "bench", "report"]
+# every target, and the rules it must plan in an empty results root
+TARGETS = {
+    "all": {"mesh_penetrators", "prepare_sample", "penetration", "burial", "opening", "uplift", "summary", "fig4",
+            "fig5", "fig6", "fig7", "vtk_stage"},
+    "engine": {"engine"},
+    "meshes": {"mesh_penetrators"},
+    "sample": {"prepare_sample"},
+    "paper": {"paper"},
+    "calibrate": {"calibration_fit", "calibration_report"},
+    "discrepancy": {"discrepancy_leap", "discrepancy_design", "discrepancy_fit", "discrepancy_verify",
+                    "discrepancy_report"},
+    "bench": {"bench_engine", "bench_dump_reader", "bench_pipeline", "summary"},
+    "report": {"report", "summary", "fig4"},
+}
+# the rules that start LIGGGHTS, and the decks each runs
+SIMULATION_DECKS = {
+    "prepare_sample": {"in.sample_expand.liggghts", "in.sample_deposit.liggghts", "in.sample_equilibrate.liggghts"},
+    "penetration": {"in.penetration.liggghts"},
+    "burial": {"in.burial.liggghts"},
+    "opening": {"in.opening.liggghts"},
+    "uplift": {"in.uplift.liggghts"},
+    "calibration_fit": {"in.triaxial.liggghts"},
+    "discrepancy_design": {"in.triaxial.liggghts"},
+    "discrepancy_verify": {"in.triaxial.liggghts"},
+    "bench_engine": {"in.bench_bed.liggghts", "in.bench_run.liggghts"},
+}
+STUDY_RULES = TARGETS["all"] | {"all"}
 
 
-def snakemake(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([SNAKEMAKE, "--cores", "2", *args], cwd=REPO, capture_output=True, text=True,
-                          timeout=timeout)
+def plan(out: str) -> list[dict]:
+    """The jobs of a `snakemake -n -p` output: rule, input, output, threads, shell command."""
+    jobs = []
+    for block in re.split(r"\n(?=(?:local)?rule \w+:\n)", out):
+        m = re.match(r"(?:local)?rule (\w+):\n", block)
+        if not m:
+            continue
+        job = {"rule": m.group(1), "input": [], "output": [], "threads": 1, "shell": ""}
+        for key in ("input", "output"):
+            f = re.search(rf"^    {key}: (.*)$", block, re.MULTILINE)
+            job[key] = f.group(1).split(", ") if f else []
+        t = re.search(r"^    threads: (\d+)$", block, re.MULTILINE)
+        job["threads"] = int(t.group(1)) if t else 1
+        s = re.search(r"^Shell command: (.*)$", block, re.MULTILINE)
+        job["shell"] = s.group(1) if s else ""
+        jobs.append(job)
+    return jobs
+
+
+def dry(root, *args, cores=2):
+    p = snakemake(root, "-n", "-p", *args, cores=cores)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    return plan(p.stdout + p.stderr)
 
 
 @pytest.mark.parametrize("target", TARGETS)
-def test_every_target_dry_runs(target):
-    p = snakemake("-n", target)
-    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+def test_every_target_plans_jobs_in_an_empty_results_root(target, tmp_path):
+    # the engine lives outside the results root: a fresh engine.binary makes `engine` plan its build
+    jobs = dry(tmp_path / "results", target, "--config", f"set=engine.binary={tmp_path}/engine/liggghts")
+    rules = {j["rule"] for j in jobs}
+    assert TARGETS[target] | ({"engine"} if target not in ("meshes", "paper") else set()) <= rules, rules
+    for j in jobs:
+        for f in j["output"]:
+            assert Path(f).is_relative_to(tmp_path), f"{j['rule']} writes {f} outside the results root"
 
 
-def test_scale_switch_dry_runs():
-    p = snakemake("-n", "sample", "--config", "scale=medium")
-    assert p.returncode == 0, p.stderr[-3000:]
-    assert "results/medium/sample" in p.stdout + p.stderr
+def test_default_target_is_all(tmp_path):
+    default = dry(tmp_path, cores=2)
+    named = dry(tmp_path, "all", cores=2)
+    assert STUDY_RULES <= {j["rule"] for j in default}, {j["rule"] for j in default}
+    assert sorted(j["rule"] for j in default) == sorted(j["rule"] for j in named)
+    assert f"{tmp_path}/quick/summary.csv" in next(j for j in default if j["rule"] == "summary")["output"]
 
 
+def test_scale_switch_dry_runs(tmp_path):
+    jobs = dry(tmp_path, "sample", "--config", "scale=medium")
+    assert f"{tmp_path}/medium/sample/bed.restart" in next(j for j in jobs if j["rule"] == "prepare_sample")["output"]
+
+
+def test_paper_target_runs_all_at_the_paper_scale(tmp_path):
+    (job,) = [j for j in dry(tmp_path, "paper", "--config", "set=engine.mpi_ranks=2") if j["rule"] == "paper"]
+    # the inner Snakemake gets the user's settings and the paper scale, and runs `all`
+    assert "scale=paper -- all" in job["shell"], job["shell"]
+    assert f"results_root={tmp_path}" in job["shell"] and "engine.mpi_ranks=2" in job["shell"], job["shell"]
+    # ... which plans the whole study at the paper scale
+    inner = dry(tmp_path, "all", "--config", "scale=paper")
+    assert STUDY_RULES <= {j["rule"] for j in inner}
+    assert f"{tmp_path}/paper/sample/bed.restart" in next(j for j in inner if j["rule"] == "prepare_sample")["output"]
+
+
+def _all_simulation_jobs(root, *config):
+    jobs = []
+    for target in ("all", "calibrate", "discrepancy", "bench_engine"):
+        jobs += dry(root, target, "--config", *config, cores=4)
+    # discrepancy_verify waits on the fit's output, so the dry run of `discrepancy` shows it too
+    return jobs
+
+
+def test_simulation_jobs_honour_engine_settings_and_declare_their_decks(tmp_path):
+    engine = tmp_path / "my_engine" / "liggghts"
+    jobs = _all_simulation_jobs(tmp_path / "results", f"set=engine.binary={engine} engine.mpi_ranks=2")
+    seen = set()
+    for j in jobs:
+        if j["rule"] not in SIMULATION_DECKS:
+            continue
+        seen.add(j["rule"])
+        assert str(engine) in j["input"], f"{j['rule']} does not run engine.binary: {j['input']}"
+        decks = {Path(f).name for f in j["input"] if f.endswith(".liggghts")}
+        assert SIMULATION_DECKS[j["rule"]] <= decks, f"{j['rule']} does not declare its decks: {j['input']}"
+        for f in j["input"]:
+            if f.endswith(".liggghts"):
+                assert (REPO / f).exists(), f
+        if j["rule"] in ("prepare_sample", "penetration", "burial", "opening", "uplift", "discrepancy_design"):
+            assert j["threads"] == 2, f"{j['rule']}: threads {j['threads']} != engine.mpi_ranks 2"
+        if j["rule"] == "discrepancy_design":
+            assert '"mpi_ranks": 2' in j["shell"] and "--workers 1" in j["shell"], j["shell"]
+        if j["rule"] == "discrepancy_verify":
+            # 4 cores, 2 ranks per triaxial run: 2 runs at a time
+            assert j["threads"] == 4 and "--workers 2" in j["shell"] and '"mpi_ranks": 2' in j["shell"], j["shell"]
+    assert seen == set(SIMULATION_DECKS), f"not planned: {set(SIMULATION_DECKS) - seen}"
+    assert any(j["rule"] == "engine" and str(engine) in j["output"] for j in jobs)
+
+
+def test_every_deck_is_an_input_of_some_rule(tmp_path):
+    jobs = _all_simulation_jobs(tmp_path, "results_root=" + str(tmp_path))
+    declared = {Path(f).name for j in jobs for f in j["input"] if f.endswith(".liggghts")}
+    decks = {p.name for p in (REPO / "liggghts_inputs").glob("*.liggghts")}
+    decks |= {p.name for p in (REPO / "benchmarks").glob("*.liggghts")}
+    assert decks <= declared, f"decks no rule declares: {decks - declared}"
+
+
+# ------------------------------------------------------------- the engine's command line
+def test_one_rank_runs_the_engine_alone():
+    assert liggghts.command("in.x", {"a": 1}, Path("/e"), ranks=1, cores=1) == ["/e", "-in", "in.x", "-log",
+                                                                               "log.liggghts", "-var", "a", "1"]
+
+
+def test_ranks_within_the_cores_run_under_mpirun_without_oversubscribing():
+    cmd = liggghts.command("in.x", {}, Path("/e"), ranks=4, cores=4)
+    assert cmd[0] == "mpirun" and cmd[cmd.index("-np") + 1] == "4"
+    assert "--oversubscribe" not in cmd and cmd[-5:] == ["/e", "-in", "in.x", "-log", "log.liggghts"]
+
+
+@pytest.mark.parametrize("ranks", [3, 0, 1.5])
+def test_ranks_beyond_the_cores_are_refused_naming_the_setting(ranks):
+    with pytest.raises(liggghts.LiggghtsError, match=r"engine\.mpi_ranks") as err:
+        liggghts.command("in.x", {}, Path("/e"), ranks=ranks, cores=2)
+    assert len(str(err.value).splitlines()) == 1
+    if ranks == 3:
+        assert "range [1, 2]" in str(err.value)
+
+
+def test_run_refuses_before_starting_the_engine(tmp_path):
+    deck = tmp_path / "in.x.liggghts"
+    deck.write_text("print hello\n")
+    exe = tmp_path / "never_run.sh"
+    exe.write_text(f"#!/bin/sh\ntouch {tmp_path}/ran\n")
+    exe.chmod(0o755)
+    with pytest.raises(liggghts.LiggghtsError, match="engine.mpi_ranks"):
+        liggghts.run(deck, tmp_path / "run", binary=exe, ranks=liggghts.available_cores() + 1, echo=False)
+    assert not (tmp_path / "ran").exists()
+
+
+# ------------------------------------------------------------------- configuration
 # (override, the key the message must name, a fragment of the allowed range)
 BAD = [
     ({"scale": "huge"}, "scale", "one of medium, paper, quick"),
@@ -42,33 +192,67 @@ BAD = [
     ({"contact": {"rolling_friction": "a lot"}}, "contact.rolling_friction", "type number"),
     ({"engine": {"mpi_ranks": 0}}, "engine.mpi_ranks", "range [1, 4096]"),
     ({"contact": {"timestep_fraction": 0.9}}, "contact.timestep_fraction", "range (0, 0.5]"),
-    ({"contact": {"no_such_key": 1}}, "contact", "allowed keys"),
+    ({"contact": {"no_such_key": 1}}, "contact.no_such_key", "allowed keys"),
     ({"sample": {"porosity": 0.7}}, "sample.porosity", "0.6"),
     ({"sample": {"psd_scale_factor": 0}}, "sample.psd_scale_factor", "0"),
     ({"cases": {"case1": {"w1_mm": -1}}}, "cases.case1.w1_mm", "0"),
     ({"cases": {"case1": {"lc_mm": 0}}}, "cases.case1.lc_mm", "0"),
+    ({"results_root": ""}, "results_root", ""),
+    ({"set": "contact.friction_deg=95"}, "contact.friction_deg", "range [0, 89]"),
+    ({"set": "engine.mpi_ranks"}, "set", "KEY.PATH=VALUE"),
 ]
 
 
-@pytest.mark.parametrize("override,key,allowed", BAD, ids=[b[1] for b in BAD])
+@pytest.mark.parametrize("override,key,allowed", BAD, ids=[b[1] + ":" + str(b[0])[:30] for b in BAD])
 def test_schema_rejects_bad_configuration(override, key, allowed):
     with pytest.raises(bconfig.ConfigError) as err:
         bconfig.load(overrides=override)
     msg = str(err.value)
-    assert key in msg, msg
+    assert f"invalid setting {key}:" in msg, msg
     assert allowed in msg, msg
 
 
-@pytest.mark.parametrize("arg,key", [("scale=huge", "scale"), ("engine={'mpi_ranks':0}", "engine.mpi_ranks")])
-def test_bad_configuration_stops_snakemake_before_any_job(arg, key):
-    p = snakemake("-n", "--config", arg)
-    assert p.returncode != 0
+def test_set_sets_nested_keys_with_typed_values():
+    cfg = bconfig.load(overrides={"set": "engine.mpi_ranks=16 contact.friction_deg=30.5 sample.chamber_diameter_m=null"})
+    assert cfg["engine"]["mpi_ranks"] == 16 and cfg["contact"]["friction_deg"] == 30.5
+    assert cfg["sample"]["chamber_diameter_m"] is None
+    # untouched keys keep their values, the YAML form still works, and set= wins over it
+    assert cfg["contact"]["rolling_friction"] == 0.7
+    both = bconfig.load(overrides={"engine": {"mpi_ranks": 4, "binary": "x"}, "set": "engine.mpi_ranks=8"})
+    assert both["engine"] == {"mpi_ranks": 8, "binary": "x"}
+    # and wins over the scale preset, like every command-line value
+    quick = bconfig.load(overrides={"set": "sample.particles=3000"})
+    assert quick["scale"] == "quick" and quick["sample"]["particles"] == 3000
+
+
+# a typo a user makes on the command line, the key the message must name, what it must offer
+TYPOS = [
+    (["contcat={friction_deg: 30}"], "contcat", "did you mean contact?"),
+    (["set=contact.frction_deg=30"], "contact.frction_deg", "did you mean friction_deg?"),
+    (["set=cases.case1.w1mm=30"], "cases.case1.w1mm", "did you mean w1_mm?"),
+    (["cases={case1: {shape: cylinder, lc_mm: 21.65, w1mm: 25}}"], "cases.case1.w1mm", "allowed keys: interpolation"),
+    (["set=engine.mpi_ranks=four"], "engine.mpi_ranks", "type integer"),
+    (["engine={mpi_ranks: two}"], "engine.mpi_ranks", "type integer"),
+    (["set=contact.friction_deg=[1,2]"], "contact.friction_deg", "type number"),
+    (["scale=huge"], "scale", "one of medium, paper, quick"),
+    (["set=engine.mpi_ranks=0"], "engine.mpi_ranks", "range [1, 4096]"),
+    (["set=engine.mpi_ranks"], "set", "KEY.PATH=VALUE"),
+]
+
+
+@pytest.mark.parametrize("args,key,allowed", TYPOS, ids=[t[0][0] for t in TYPOS])
+def test_typo_stops_snakemake_with_one_line_and_no_traceback(args, key, allowed, tmp_path):
+    p = snakemake(tmp_path, "-n", "--config", *args)
     out = p.stdout + p.stderr
-    assert "Configuration error (nothing was run)" in out and key in out, out[-2000:]
+    assert p.returncode != 0
+    assert "Traceback" not in out and 'File "' not in out, out[-3000:]
+    assert "Configuration error (nothing was run)" in out, out[-2000:]
+    lines = [ln for ln in out.splitlines() if ln.startswith(f"invalid setting {key}:")]
+    assert len(lines) == 1 and allowed in lines[0], out[-2000:]
+    assert not (tmp_path / "quick").exists()
 
 
 def test_defaults_are_filled_and_documented():
-    cfg = bconfig.load()
     schema = bconfig.load_schema()
 
     def walk(node, path=""):
@@ -79,9 +263,71 @@ def test_defaults_are_filled_and_documented():
             walk(sub, f"{path}{name}.")
 
     walk(schema)
-    assert cfg["contact"]["rolling_friction"] == 0.7
+    # keys the configuration file does not set get the schema's default
+    raw = yaml.safe_load(bconfig.DEFAULT_CONFIG.read_text())
+    del raw["contact"]["rolling_friction"], raw["results_root"]
+    assert "normal_damping_ratio" not in raw["contact"]
+    cfg = bconfig.resolve(raw)
+    contact = schema["properties"]["contact"]["properties"]
+    assert cfg["contact"]["rolling_friction"] == contact["rolling_friction"]["default"] == 0.7
+    assert cfg["contact"]["normal_damping_ratio"] == contact["normal_damping_ratio"]["default"] == 0.0
+    assert cfg["results_root"] == "results"
 
 
-def test_lint_is_clean():
-    p = snakemake("--lint")
+def test_loading_the_configuration_imports_no_stage_code_nor_scipy():
+    code = (
+        "import sys\n"
+        "from burrow import config\n"
+        "assert not {'meshes', 'sample_prep', 'study_runs', 'discrepancy', 'burrow.checks'} & set(sys.modules)\n"
+        "import yaml\n"
+        "cfg = config.resolve(yaml.safe_load(config.DEFAULT_CONFIG.read_text()))\n"
+        "assert 'burrow.checks' in sys.modules  # the default runs every stage's checks ...\n"
+        "assert 'scipy' not in sys.modules, sorted(m for m in sys.modules if m.startswith('scipy'))\n"
+        "print('ok', cfg['scale'])\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0 and "ok quick" in p.stdout, p.stdout + p.stderr
+
+
+def test_lint_is_clean(tmp_path):
+    p = snakemake(tmp_path, "--lint")
     assert p.returncode == 0, p.stdout[-4000:]
+
+
+# ------------------------------------------------------------------- a fresh clone
+def _copy_of_the_repository(dest: Path) -> Path:
+    """The files a clone has (tracked, plus new ones git does not ignore): no results/, .venv, shared/."""
+    files = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=REPO,
+                           capture_output=True, text=True, check=True).stdout.split("\0")
+    for f in filter(None, files):
+        src = REPO / f
+        if src.is_file():
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / f)
+    return dest
+
+
+def test_a_copy_without_shared_loads_its_config_and_plans_the_study(tmp_path):
+    clone = _copy_of_the_repository(tmp_path / "clone")
+    assert not (tmp_path / "shared").exists() and not (clone / "results").exists()
+    env = {k: v for k, v in os.environ.items() if not k.startswith("BURROW_")}
+    env["PYTHONPATH"] = str(clone)  # the copy's own code, not this checkout's
+    code = ("from burrow import REPO, DATA, config, psd\n"
+            "cfg = config.load()\n"
+            "print(REPO, DATA, psd.d50(psd.Psd.ottawa_f65()))\n")
+    p = subprocess.run([sys.executable, "-c", code], cwd=clone, env=env, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr[-3000:]
+    repo, data, _ = p.stdout.split()
+    assert Path(repo) == clone and Path(data) == clone / "data"
+    engine = f"set=engine.binary={ENGINE}"
+    for target in ([], ["discrepancy"]):  # the default target, and the one that reads the LEAP files
+        r = subprocess.run([SNAKEMAKE, "-n", "-p", "--cores", "2", *target, "--config", engine], cwd=clone, env=env,
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+        jobs = plan(r.stdout + r.stderr)
+        if not target:
+            assert STUDY_RULES <= {j["rule"] for j in jobs}
+        else:
+            (leap,) = [j for j in jobs if j["rule"] == "discrepancy_leap"]
+            assert len(leap["input"]) == 16 and all(f.startswith(str(clone / "data")) for f in leap["input"])
+    assert not (tmp_path / "shared").exists()
