@@ -1,7 +1,8 @@
 # Snakemake profile for a SLURM cluster (snakemake-executor-plugin-slurm, pinned in
-# pyproject.toml).  Use:  snakemake --profile profiles/slurm --config scale=paper engine.mpi_ranks=16
-# Each simulation rule declares `threads: engine.mpi_ranks` and starts `mpirun -np <threads>`
-# inside its allocation, so one job = one SLURM allocation of that many CPUs.
+# pyproject.toml).  Use:  snakemake --profile profiles/slurm --config scale=paper set="engine.mpi_ranks=16"
+# Each simulation rule declares `threads: engine.mpi_ranks` and starts `mpirun -np <mpi_ranks>`
+# inside its allocation; with no cpus_per_task set, the plugin asks SLURM for `threads` CPUs,
+# so one job = one SLURM allocation of engine.mpi_ranks CPUs whatever the ranks are.
 executor: slurm
 jobs: 50                      # jobs queued at once
 latency-wait: 60              # shared file systems are slow to show new files
@@ -13,12 +14,8 @@ default-resources:
   slurm_account: ""           # edit: your account, if the cluster needs one
   runtime: 1440               # minutes
   mem_mb_per_cpu: 2000
-  cpus_per_task: 1
 set-resources:
-  # the simulation stages get one CPU per MPI rank (threads = engine.mpi_ranks)
-  prepare_sample: {cpus_per_task: 16, runtime: 4320}
-  penetration: {cpus_per_task: 16, runtime: 4320}
-  burial: {cpus_per_task: 16, runtime: 1440}
-  opening: {cpus_per_task: 16, runtime: 1440}
-  uplift: {cpus_per_task: 16, runtime: 1440}
+  # long simulation stages: more time (their CPUs follow their threads = engine.mpi_ranks)
+  prepare_sample: {runtime: 4320}
+  penetration: {runtime: 4320}
   engine: {cpus_per_task: 8, runtime: 120}
