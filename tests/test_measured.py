@@ -1,12 +1,33 @@
 """The tidy measured-curve reader and the LEAP-2015 conversion (no engine needed, < 2 s)."""
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pandas as pd
 import pytest
 
-from burrow import measured
+from burrow import DATA, REPO, measured, psd
 
 LEAP = measured.LEAP_DIR
-needs_leap = pytest.mark.skipif(not LEAP.is_dir(), reason="LEAP data folder not present")
+# the data are part of the repository: a missing folder fails the tests, never skips them
+
+
+def test_the_measured_data_are_in_the_repository():
+    assert DATA == REPO / "data" and LEAP.is_relative_to(REPO / "data")
+    assert len(sorted(LEAP.glob("ottawa_f65_T[CE]_e*_s*.csv"))) == 16
+    assert (DATA / "ottawa_f65_leap2015" / "tests_meta.csv").is_file()
+    assert psd.GRADING_DIR_CANDIDATES == (DATA / "ottawa_f65_grading",)
+    for readme in ("README.md", "ottawa_f65_grading/README.md", "ottawa_f65_leap2015/README.md"):
+        assert (DATA / readme).stat().st_size > 200, readme
+
+
+def test_burrow_data_points_the_readers_elsewhere(tmp_path):
+    code = "from burrow import measured, psd; print(measured.LEAP_DIR); psd.Psd.ottawa_f65()"
+    env = dict(os.environ, BURROW_DATA=str(tmp_path))
+    p = subprocess.run([sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True, text=True)
+    assert p.stdout.strip() == str(tmp_path / "ottawa_f65_leap2015" / "raw")
+    assert p.returncode != 0 and f"looked in {tmp_path}" in p.stderr, p.stderr[-1000:]
 
 
 def _tidy(**over):
@@ -65,7 +86,6 @@ def test_read_tidy_one_sigma3_per_test(tmp_path):
         measured.read_tidy(f)
 
 
-@needs_leap
 def test_read_leap_tc_loose():
     df = measured.read_leap(modes=("TC",), e0=0.724)
     tests = df.groupby("test").first()
@@ -84,7 +104,6 @@ def test_read_leap_tc_loose():
         assert np.all(np.diff(g["axial_strain"].to_numpy()) > 0)
 
 
-@needs_leap
 def test_read_leap_te_signs_and_peak_angle():
     df = measured.read_leap(modes=("TE",), e0=0.724)
     assert df["test"].unique().tolist() == ["ottawa_f65_TE_e724_s200"]
@@ -95,7 +114,6 @@ def test_read_leap_te_signs_and_peak_angle():
     assert df.loc[i, "axial_strain"] == pytest.approx(-0.06701, abs=5e-6)
 
 
-@needs_leap
 def test_leap_to_tidy_writes_readable_csv(tmp_path):
     out = tmp_path / "leap.csv"
     measured.leap_to_tidy(None, out, e0=0.724, sigma3_kPa=[100, 200, 300])
