@@ -202,9 +202,14 @@ def resolve(raw: dict, overrides: dict | None = None, schema: dict | None = None
     ``checks``: the cross-field checks to run after the schema, each raising
     ConfigError; None = every stage's (:func:`all_checks`), ``()`` = schema only.
     """
+    raw = dict(raw)
+    if SET_KEY in (overrides or {}):
+        raw.pop(SET_KEY, None)  # Snakemake has merged --config into the file's keys too
+    if SET_KEY in raw:
+        raise ConfigError(f"invalid setting {SET_KEY}: a command-line entry, not a file key "
+                          f"(allowed: --config {SET_KEY}=\"KEY.PATH=VALUE ...\"; in the file, write the nested keys)")
     overrides = _overrides(overrides)
     raw = deep_merge(raw, overrides)
-    raw.pop(SET_KEY, None)  # a `set:` key in the file itself
     scale = raw.get("scale", "quick")
     scales = raw.get("scales", {})
     if not isinstance(scales, dict) or not isinstance(scale, str) or scale not in scales:

@@ -225,6 +225,13 @@ def test_set_sets_nested_keys_with_typed_values():
     assert quick["scale"] == "quick" and quick["sample"]["particles"] == 3000
 
 
+def test_set_is_a_command_line_entry_only():
+    raw = yaml.safe_load(bconfig.DEFAULT_CONFIG.read_text())
+    raw["set"] = "engine.mpi_ranks=2"
+    with pytest.raises(bconfig.ConfigError, match="invalid setting set: a command-line entry"):
+        bconfig.resolve(raw)
+
+
 # a typo a user makes on the command line, the key the message must name, what it must offer
 TYPOS = [
     (["contcat={friction_deg: 30}"], "contcat", "did you mean contact?"),
