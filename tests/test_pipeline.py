@@ -5,6 +5,7 @@ bad configurations stop before any job with a one-line message naming the key
 (never a traceback), the linter is clean. Dry runs only: seconds each."""
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -109,17 +110,19 @@ def test_paper_target_runs_all_at_the_paper_scale(tmp_path):
     assert f"{tmp_path}/paper/sample/bed.restart" in next(j for j in inner if j["rule"] == "prepare_sample")["output"]
 
 
-def _all_simulation_jobs(root, *config):
+@pytest.fixture(scope="module")
+def simulation_jobs(tmp_path_factory):
+    """The jobs of every simulation target, with engine.binary elsewhere and 2 ranks on 4 cores."""
+    tmp = tmp_path_factory.mktemp("sim")
+    engine = tmp / "my_engine" / "liggghts"
     jobs = []
     for target in ("all", "calibrate", "discrepancy", "bench_engine"):
-        jobs += dry(root, target, "--config", *config, cores=4)
-    # discrepancy_verify waits on the fit's output, so the dry run of `discrepancy` shows it too
-    return jobs
+        jobs += dry(tmp / "results", target, "--config", f"set=engine.binary={engine} engine.mpi_ranks=2", cores=4)
+    return engine, jobs
 
 
-def test_simulation_jobs_honour_engine_settings_and_declare_their_decks(tmp_path):
-    engine = tmp_path / "my_engine" / "liggghts"
-    jobs = _all_simulation_jobs(tmp_path / "results", f"set=engine.binary={engine} engine.mpi_ranks=2")
+def test_simulation_jobs_honour_engine_settings_and_declare_their_decks(simulation_jobs):
+    engine, jobs = simulation_jobs
     seen = set()
     for j in jobs:
         if j["rule"] not in SIMULATION_DECKS:
@@ -138,16 +141,35 @@ def test_simulation_jobs_honour_engine_settings_and_declare_their_decks(tmp_path
         if j["rule"] == "discrepancy_verify":
             # 4 cores, 2 ranks per triaxial run: 2 runs at a time
             assert j["threads"] == 4 and "--workers 2" in j["shell"] and '"mpi_ranks": 2' in j["shell"], j["shell"]
+    # discrepancy_verify waits on the fit's output, and the dry run of `discrepancy` shows it too
     assert seen == set(SIMULATION_DECKS), f"not planned: {set(SIMULATION_DECKS) - seen}"
     assert any(j["rule"] == "engine" and str(engine) in j["output"] for j in jobs)
 
 
-def test_every_deck_is_an_input_of_some_rule(tmp_path):
-    jobs = _all_simulation_jobs(tmp_path, "results_root=" + str(tmp_path))
+def test_every_deck_is_an_input_of_some_rule(simulation_jobs):
+    _, jobs = simulation_jobs
     declared = {Path(f).name for j in jobs for f in j["input"] if f.endswith(".liggghts")}
     decks = {p.name for p in (REPO / "liggghts_inputs").glob("*.liggghts")}
     decks |= {p.name for p in (REPO / "benchmarks").glob("*.liggghts")}
     assert decks <= declared, f"decks no rule declares: {decks - declared}"
+
+
+def test_discrepancy_and_calibration_runs_use_the_pipelines_engine_settings():
+    from types import SimpleNamespace
+
+    from calibration import smk as cal_smk
+    from calibration import triaxial
+    from discrepancy.__main__ import _set_engine
+
+    saved = triaxial._CFG
+    try:
+        _set_engine(json.dumps({"binary": "/elsewhere/liggghts", "mpi_ranks": 3}))
+        assert triaxial.load_cfg()["engine"] == {"binary": "/elsewhere/liggghts", "mpi_ranks": 3}
+    finally:
+        triaxial._CFG = saved
+    # a calibration fit of 8 threads at 3 ranks a run: 2 runs at a time
+    assert cal_smk._workers(SimpleNamespace(threads=8), {"engine": {"mpi_ranks": 3}}) == 2
+    assert cal_smk._workers(SimpleNamespace(threads=2), {"engine": {"mpi_ranks": 3}}) == 1
 
 
 # ------------------------------------------------------------- the engine's command line
