@@ -93,7 +93,7 @@ def _unknown_keys(err: jsonschema.ValidationError) -> list[str]:
         path = ".".join([*(str(p) for p in err.absolute_path), str(key)])
         close = difflib.get_close_matches(str(key), known, n=1)
         hint = f"; did you mean {close[0]}?" if close else ""
-        lines.append(f"invalid setting {path}: unknown key (allowed keys: {', '.join(known)}{hint})")
+        lines.append(f"invalid setting {path}: unknown setting (allowed keys: {', '.join(known)}{hint})")
     return lines
 
 

@@ -148,7 +148,7 @@ def test_readme_configuration_error_is_what_snakemake_prints(tmp_path):
 
 
 def test_readme_typo_example_is_what_the_code_says():
-    m = re.search(r"`(invalid setting contact\.frction_deg: unknown key \(allowed keys: )\.\.\., friction_deg, \.\.\.; "
+    m = re.search(r"`(invalid setting contact\.frction_deg: unknown setting \(allowed keys: )\.\.\., friction_deg, \.\.\.; "
                   r"(did you mean friction_deg\?\))`", README)
     assert m, "the README's typo example is gone"
     with pytest.raises(bconfig.ConfigError) as err:
