@@ -6,7 +6,7 @@
   ``foot_radius(case, z)``, ``radius(case, z, tip_z_m)``;
 * :mod:`meshes.generate` -- the gmsh mesher (chord-deviation sizing, nodes on the
   exact surface, closed and outward-oriented, deviation measured);
-* :mod:`meshes.build` -- writes ``results/meshes/{case}_shell.stl``,
+* :mod:`meshes.build` -- writes ``results/{scale}/meshes/{case}_shell.stl``,
   ``{case}_foot.stl``, ``{case}_profile.csv``, ``mesh_report.csv``, ``profiles.png``
   (the script of rule ``mesh_penetrators``; ``python -m meshes.build`` by hand);
 * :mod:`meshes.checks` -- the configuration's cross-field checks;

@@ -2,7 +2,7 @@
 # surfaces, shell and foot apart, made with gmsh; a report and a profile figure.
 # Sized to each scale's grains (meshes.smallest_particle_radius_mm and
 # max_element_size_mm null = from the scale's sample PSD), so the files live in
-# results/{scale}/meshes/: a coarse-grained scale gets a coarse mesh.
+# {results_root}/{scale}/meshes/: a coarse-grained scale gets a coarse mesh.
 
 MESH_DIR = f"{RESULTS}/meshes"
 MESH_CASES = sorted(CFG["cases"])
