@@ -23,6 +23,12 @@ Stages (decks in ``liggghts_inputs/``):
    unbalanced-force ratio is below ``equilibrium_force_ratio``; bed.restart,
    bed.data, dumps.
 
+Resume: the phases run in ``<out>/work/<phase>/`` and write resume points every
+``sample.restart_interval_s``; a rerun with the same fingerprint keeps every
+completed phase and trial (``done.json``; the tuning history in
+``work/tuning.json``) and continues the interrupted one from its last resume
+point. Other settings, decks or code: the work folder starts over.
+
 Times in the decks are physical times x sqrt(density_scaling): with density x s
 and gravity / s every acceleration is divided by s, so the same motion takes
 sqrt(s) longer.
@@ -95,10 +101,99 @@ def _time_scale(plan: Plan) -> float:
     return math.sqrt(float(plan.settings["density_scaling"]))
 
 
+# --------------------------------------------------------------------------- resume
+# Each phase runs in its own folder. A phase is complete when its done.json exists
+# (written by Python after the deck returned, so the deck's outputs are whole). An
+# unfinished phase continues from its last resume point, resume.<sub>.<count>.restart:
+# the decks write it as resume.part and rename it, so a partial file never has that name.
+_RESUME_RE = re.compile(r"^resume\.(\d+)\.(\d+)\.restart$")
+DONE = "done.json"
+
+
+def resume_point(rundir: Path) -> tuple[int, int, Path] | None:
+    """The phase's latest complete resume point: (sub-phase, count, path), or None."""
+    best = None
+    for f in rundir.glob("resume.*.restart") if rundir.exists() else ():
+        m = _RESUME_RE.match(f.name)
+        if m and (best is None or (int(m.group(1)), int(m.group(2))) > best[:2]):
+            best = (int(m.group(1)), int(m.group(2)), f)
+    return best
+
+
+def phase_result(rundir: Path) -> dict | None:
+    """The recorded result of a completed phase, or None."""
+    done = rundir / DONE
+    return json.loads(done.read_text()) if done.exists() else None
+
+
+def _keep_logs(rundir: Path) -> None:
+    """Keep an interrupted attempt's LIGGGHTS log (its loops count in the cost)."""
+    log = rundir / "log.liggghts"
+    if log.exists():
+        n = len(list(rundir.glob("log.attempt*.liggghts")))
+        log.rename(rundir / f"log.attempt{n}.liggghts")
+
+
+def run_phase(name: str, deck: Path, rundir: Path, variables: dict, binary, ranks, log,
+              extra_files: dict | None = None, inputs=None) -> None:
+    """Run one phase's deck, continuing from its last resume point if there is one.
+
+    ``inputs(rundir)`` writes the files a fresh start needs; ``variables`` get the
+    resume variables (``resume``/``resume_sub``, ``resume_at``, ``resume_file``).
+    """
+    point = resume_point(rundir)
+    if point is None:
+        if rundir.exists():
+            shutil.rmtree(rundir)
+        rundir.mkdir(parents=True)
+        if inputs:
+            inputs(rundir)
+        run_vars = dict(variables, resume=0, resume_sub=0, resume_at=0, resume_file="none")
+    else:
+        sub, count, path = point
+        _keep_logs(rundir)
+        log(f"{name}: resuming from {path.name} (sub-phase {sub}, after {count})")
+        run_vars = dict(variables, resume=1, resume_sub=sub, resume_at=count, resume_file=path.name)
+    liggghts.run(deck, rundir, run_vars, binary=binary, ranks=ranks, echo=False, extra_files=extra_files)
+
+
+def finish_phase(rundir: Path, result: dict) -> dict:
+    """Record the phase as complete and drop its resume points."""
+    liggghts.atomic_write_text(rundir / DONE, json.dumps(result, indent=1) + "\n")
+    for f in rundir.glob("resume.*.restart"):
+        f.unlink()
+    return result
+
+
+def restart_every(plan: Plan, steps_per_unit: float) -> int:
+    """Resume-point spacing in units of ``steps_per_unit`` timesteps (at least 1)."""
+    steps = float(plan.settings["restart_interval_s"]) * _time_scale(plan) / plan.timestep_s
+    return max(1, int(round(steps / steps_per_unit)))
+
+
+def open_work(out: Path, cfg: dict, log) -> Path:
+    """The work folder, kept from an earlier run with the same fingerprint, else emptied."""
+    work = out / "work"
+    fp = fingerprint(cfg)
+    stamp = work / "fingerprint.txt"
+    if work.exists() and not (stamp.exists() and stamp.read_text().strip() == fp):
+        log("work folder from other settings, decks or code: starting over")
+        shutil.rmtree(work)
+    elif work.exists():
+        log("work folder from the same settings: completed phases are kept, an interrupted one resumes")
+    work.mkdir(parents=True, exist_ok=True)
+    liggghts.atomic_write_text(stamp, fp + "\n")
+    return work
+
+
+# --------------------------------------------------------------------------- phases
+
+
 def run_expand(plan: Plan, rundir: Path, binary, ranks, log) -> Path:
     s = plan.settings
-    rundir.mkdir(parents=True, exist_ok=True)
-    write_data_file(plan, rundir / "particles.data")
+    if phase_result(rundir) is not None:
+        log("expansion: done before, kept")
+        return rundir / "expand.restart"
     ns = int(s["expansion_stages"])
     grow = (1.0 / plan.initial_radius_factor) ** (1.0 / ns)
     m_mean = float(np.mean(plan.density_kg_m3 * np.pi / 6 * plan.diameters_m**3))
@@ -113,16 +208,20 @@ def run_expand(plan: Plan, rundir: Path, binary, ranks, log) -> Path:
         "max_checks": 200,
         "force_ratio": float(s["expansion_force_ratio"]),
         "weight": float(weight),
+        "rs_stages": restart_every(plan, int(s["expansion_stage_steps"])),
+        "rs_checks": restart_every(plan, check),
     }
     log(f"expansion: {plan.n} particles, radius x{plan.initial_radius_factor:.3f} -> 1 in {ns} steps")
-    liggghts.run(DECK_EXPAND, rundir, v, binary=binary, ranks=ranks, echo=False)
+    run_phase("expansion", DECK_EXPAND, rundir, v, binary, ranks, log,
+              inputs=lambda d: write_data_file(plan, d / "particles.data"))
     text = (rundir / "log.liggghts").read_text(errors="replace")
     m = re.search(r"EXPANSION_DONE fratio ([-+0-9.eE]+)", text)
     log(f"expansion done: mean contact force per particle / weight = {m.group(1) if m else '?'}")
+    finish_phase(rundir, {"fratio": float(m.group(1)) if m else None})
     return rundir / "expand.restart"
 
 
-def run_deposit(plan: Plan, mu_deg: float, expand_restart: Path, rundir: Path, binary, ranks, log) -> dict:
+def deposit_variables(plan: Plan, mu_deg: float) -> dict:
     s = plan.settings
     ts = _time_scale(plan)
     g = plan.gravity_deck_m_s2
@@ -132,7 +231,7 @@ def run_deposit(plan: Plan, mu_deg: float, expand_restart: Path, rundir: Path, b
     h_fall = max(plan.generation_height_m - plan.bed_height_expected_m, plan.d50_m)
     t_max = float(s["deposition_time_s"]) * ts
     t_min = min(1.5 * math.sqrt(2 * h_fall / max((1 - alpha) * g, 1e-12)), 0.8 * t_max) if g > 0 else 0.0
-    v = _common_vars(plan) | {
+    return _common_vars(plan) | {
         "mu_dep": math.tan(math.radians(mu_deg)),
         "alpha": alpha,
         "g": float(g),
@@ -140,9 +239,15 @@ def run_deposit(plan: Plan, mu_deg: float, expand_restart: Path, rundir: Path, b
         "t_max": t_max,
         "t_check": float(s["check_interval_s"]) * ts,
         "ratio_stop": float(s["deposition_force_ratio"]),
+        "rs_checks": restart_every(plan, float(s["check_interval_s"]) * ts / plan.timestep_s),
     }
-    liggghts.run(DECK_DEPOSIT, rundir, v, binary=binary, ranks=ranks, echo=False,
-                 extra_files={"expand.restart": expand_restart})
+
+
+def run_deposit(plan: Plan, mu_deg: float, expand_restart: Path, rundir: Path, binary, ranks, log) -> dict:
+    """One deposition trial at friction ``mu_deg``: its porosities and restart."""
+    s = plan.settings
+    run_phase(f"deposition trial at {mu_deg:.3f} deg", DECK_DEPOSIT, rundir, deposit_variables(plan, mu_deg),
+              binary, ranks, log, extra_files={"expand.restart": expand_restart})
     atoms, _ = measure.read_dump(rundir / "deposit.dump")
     por = measure.porosities(atoms, plan.chamber_radius_m, plan.d50_m, float(s["core_margin_d50"]))
     text = (rundir / "log.liggghts").read_text(errors="replace")
@@ -158,7 +263,26 @@ def run_deposit(plan: Plan, mu_deg: float, expand_restart: Path, rundir: Path, b
     }
     log(f"deposition trial at {mu_deg:.3f} deg: porosity core {res['porosity_core']:.4f} "
         f"bulk {res['porosity_bulk']:.4f} after {res['time_s']} s")
-    return res
+    return finish_phase(rundir, res)
+
+
+def deposit_trial(plan: Plan, mu_deg: float, expand_restart: Path, rundir: Path, binary, ranks, log) -> dict:
+    """A deposition trial, or its recorded result when it completed before at this friction."""
+    done = phase_result(rundir)
+    if done is not None and done["friction_deg"] == float(mu_deg) and Path(done["restart"]).exists():
+        log(f"deposition trial at {mu_deg:.3f} deg: done before, kept "
+            f"(porosity core {done['porosity_core']:.4f})")
+        return done
+    if done is not None:  # another friction (the tuning took another path): not this trial
+        shutil.rmtree(rundir)
+    return run_deposit(plan, mu_deg, expand_restart, rundir, binary, ranks, log)
+
+
+def _record_tuning(workdir: Path, trials: list) -> None:
+    """The tuning history so far (work/tuning.json): one entry per completed trial."""
+    liggghts.atomic_write_text(workdir / "tuning.json", json.dumps(
+        [{k: t[k] for k in ("friction_deg", "porosity_core", "porosity_bulk", "time_s")} for t in trials],
+        indent=1) + "\n")
 
 
 def tune_friction(plan: Plan, expand_restart: Path, workdir: Path, binary, ranks, log) -> tuple[dict, list]:
@@ -167,8 +291,9 @@ def tune_friction(plan: Plan, expand_restart: Path, workdir: Path, binary, ranks
     target = float(s["porosity"])
     tol = float(s["porosity_tolerance"])
     if s.get("deposition_friction_deg") is not None:
-        r = run_deposit(plan, float(s["deposition_friction_deg"]), expand_restart, workdir / "deposit_fixed",
-                        binary, ranks, log)
+        r = deposit_trial(plan, float(s["deposition_friction_deg"]), expand_restart, workdir / "deposit_fixed",
+                          binary, ranks, log)
+        _record_tuning(workdir, [r])
         return r, [r]
     lo, hi = map(float, s["deposition_friction_range_deg"])
     if not lo < hi:
@@ -179,8 +304,10 @@ def tune_friction(plan: Plan, expand_restart: Path, workdir: Path, binary, ranks
     first = s.get("deposition_friction_first_deg")
     mu = 0.5 * (lo + hi) if first is None else float(np.clip(first, lo, hi))
     for k in range(int(s["tuning_trials"])):
-        r = run_deposit(plan, mu, expand_restart, workdir / f"deposit_{k:02d}", binary, ranks, log)
+        # the search is deterministic: a rerun meets the same frictions and keeps the completed trials
+        r = deposit_trial(plan, mu, expand_restart, workdir / f"deposit_{k:02d}", binary, ranks, log)
         trials.append(r)
+        _record_tuning(workdir, trials)
         n = r["porosity_core"]
         if abs(n - target) <= tol:
             break
@@ -205,27 +332,36 @@ def tune_friction(plan: Plan, expand_restart: Path, workdir: Path, binary, ranks
 
 def run_equilibrate(plan: Plan, best: dict, rundir: Path, binary, ranks, log) -> None:
     s = plan.settings
+    key = {"friction_deg": best["friction_deg"], "restart": best["restart"]}
+    if phase_result(rundir) == key:
+        log("equilibrium: done before, kept")
+        return
+    if phase_result(rundir) is not None:  # equilibrated from another trial
+        shutil.rmtree(rundir)
     ts = _time_scale(plan)
     c = plan.contact
+    check = float(s["check_interval_s"]) * ts
     v = _common_vars(plan) | {
         "mu_dep": math.tan(math.radians(best["friction_deg"])),
         "mu": c["friction"],
         "mu_w": c["wall_friction"],
         "alpha": float(s["damping_alpha"]),
         "g": float(plan.gravity_deck_m_s2),
-        "t_handover": float(s["check_interval_s"]) * ts,
+        "t_handover": check,
         "t_settle": float(s["settle_time_s"]) * ts,
         "settle_stop": float(s["settle_force_ratio"]),
         "t_max": float(s["equilibrium_time_s"]) * ts,
-        "t_check": float(s["check_interval_s"]) * ts,
+        "t_check": check,
         # the deck's mean contact force is the branch-length weighted normal force (from
         # the pair virial), larger than the plain mean |F_c| of the report: it stops at
         # 3/4 of the threshold so that the reported ratio is below the threshold
         "ratio_stop": 0.75 * float(s["equilibrium_force_ratio"]),
+        "rs_checks": restart_every(plan, check / plan.timestep_s),
     }
     log(f"equilibrium: friction back to {c['friction_deg']} deg, damping removed")
-    liggghts.run(DECK_EQUILIBRATE, rundir, v, binary=binary, ranks=ranks, echo=False,
-                 extra_files={"deposit.restart": best["restart"]})
+    run_phase("equilibrium", DECK_EQUILIBRATE, rundir, v, binary, ranks, log,
+              extra_files={"deposit.restart": best["restart"]})
+    finish_phase(rundir, key)
 
 
 def final_state(log_path: Path) -> dict:
@@ -277,12 +413,17 @@ def psd_figure(plan: Plan, diameters_m: np.ndarray, path: Path) -> None:
     tmp.replace(path)
 
 
+# settings that change how a run is split into restarts, not the bed
+_RUN_CONTROL = ("restart_interval_s",)
+
+
 def fingerprint(cfg: dict) -> str:
     """Hash of everything the bed depends on: the sample/contact settings, decks and code."""
     import hashlib
 
     h = hashlib.sha256()
-    h.update(json.dumps({k: cfg.get(k) for k in ("sample", "contact")}, sort_keys=True, default=str).encode())
+    sample = {k: v for k, v in (cfg.get("sample") or {}).items() if k not in _RUN_CONTROL}
+    h.update(json.dumps({"sample": sample, "contact": cfg.get("contact")}, sort_keys=True, default=str).encode())
     h.update(json.dumps(penetrator_size(cfg)).encode())
     for f in (DECK_EXPAND, DECK_DEPOSIT, DECK_EQUILIBRATE, REPO / "sample_prep" / "prepare.py",
               REPO / "sample_prep" / "plan.py", REPO / "sample_prep" / "measure.py", REPO / "burrow" / "psd.py"):
@@ -290,28 +431,11 @@ def fingerprint(cfg: dict) -> str:
     return h.hexdigest()[:16]
 
 
-def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_path: str | Path | None = None) -> dict:
-    """Prepare the bed described by ``cfg['sample']`` into ``outdir``; return the report."""
-    t0 = time.time()
-    out = Path(outdir)
-    out.mkdir(parents=True, exist_ok=True)
-    log = Logger(Path(log_path) if log_path else None)
-    plan = make_plan(cfg)  # raises ConfigError on bad settings, before LIGGGHTS
-    for w in plan.warnings:
-        log("WARNING: " + w)
-    summ = plan.summary()
-    log("plan: " + ", ".join(f"{k} {v:.5g}" for k, v in summ.items()))
-    binary = binary or cfg.get("engine", {}).get("binary")
-    liggghts.engine_path(binary)  # fail early if the engine is missing
-    work = out / "work"
-    if work.exists():
-        shutil.rmtree(work)
-    expand_restart = run_expand(plan, work / "expand", binary, ranks, log)
-    best, trials = tune_friction(plan, expand_restart, work, binary, ranks, log)
-    eq_dir = work / "equilibrate"
-    run_equilibrate(plan, best, eq_dir, binary, ranks, log)
+# --------------------------------------------------------------------------- the prepared bed
 
-    # ---- measurements of the final bed
+
+def measure_bed(plan: Plan, eq_dir: Path) -> dict:
+    """Measurements of the equilibrated bed from its dumps and log."""
     s = plan.settings
     atoms, _ = measure.read_dump(eq_dir / "bed.dump")
     local, _ = measure.read_dump(eq_dir / "contacts.dump")
@@ -320,38 +444,44 @@ def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_p
     rho_xy = np.hypot(atoms["x"], atoms["y"])
     core = (rho_xy < cr["radius_m"]) & (atoms["z"] > cr["z_min_m"]) & (atoms["z"] < cr["z_max_m"])
     con, _ = measure.contacts(local, atoms, core)
-    ubf = measure.unbalanced_force_ratio(atoms, con["mean_contact_force_N"])
-    ke = measure.kinetic_energy(atoms, plan.density_kg_m3)
-    diam = 2 * atoms["radius"]
-    ks_mass = psdmod.ks_distance(plan.psd, diam, by="mass")
-    ks_num = psdmod.ks_distance(plan.psd, diam, by="number")
-    state = final_state(eq_dir / "log.liggghts")
     thermo = liggghts.read_thermo(eq_dir / "log.liggghts")
-    eq_text = (eq_dir / "log.liggghts").read_text(errors="replace")
-    m = re.search(r"EQUILIBRIUM_DONE t ([-+0-9.eE]+) ratio ([-+0-9.eE]+)", eq_text)
+    m = re.search(r"EQUILIBRIUM_DONE t ([-+0-9.eE]+) ratio ([-+0-9.eE]+)",
+                  (eq_dir / "log.liggghts").read_text(errors="replace"))
+    return {
+        "atoms": atoms, "por": por, "con": con, "diam": 2 * atoms["radius"],
+        "ubf": measure.unbalanced_force_ratio(atoms, con["mean_contact_force_N"]),
+        "ke": measure.kinetic_energy(atoms, plan.density_kg_m3),
+        "state": final_state(eq_dir / "log.liggghts"),
+        "thermo_last": thermo[-1] if thermo else {},
+        "eq_time_s": float(m.group(1)) if m else None,
+        "eq_ratio_deck": float(m.group(2)) if m else None,
+    }
 
-    secs = steps_total = 0.0
-    psteps = 0.0
-    for lg in sorted(work.rglob("log.liggghts")):
+
+def run_cost(work: Path) -> dict:
+    """LIGGGHTS loop time, timesteps and particle-steps over every log of the work folder
+    (the interrupted attempts' logs included: that work was done)."""
+    secs = steps = psteps = 0.0
+    for lg in sorted(work.rglob("log*.liggghts")):
         a, b, c = _loop_stats(lg)
         secs += a
-        steps_total += b
+        steps += b
         psteps += c
+    return {"secs": secs, "steps": int(steps), "psteps": psteps}
 
-    # ---- hand-on files (written .part then renamed by the copy)
+
+def hand_on(eq_dir: Path, out: Path) -> None:
+    """Copy the bed files the study needs next to the report (.part, then renamed)."""
     for name in ("bed.restart", "bed.data", "bed.dump", "contacts.dump"):
         tmp = out / (name + ".part")
         shutil.copyfile(eq_dir / name, tmp)
         tmp.replace(out / name)
-    psd_figure(plan, diam, out / "psd.png")
 
-    c = plan.contact
-    wall = time.time() - t0
-    report = {
-        "scale": plan.scale,
-        "particles": int(atoms["id"].size),
-        "seed": int(s["seed"]),
-        # -- porosity and structure
+
+def structure_report(plan: Plan, bed: dict) -> dict:
+    """Porosity, fabric and equilibrium of the bed."""
+    s, por, con, cr = plan.settings, bed["por"], bed["con"], bed["por"]["core_region"]
+    return {
         "porosity_target": float(s["porosity"]),
         "porosity_core": por["porosity_core"],
         "porosity_bulk": por["porosity_bulk"],
@@ -365,25 +495,37 @@ def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_p
         "contacts": con["contacts"],
         "rattler_fraction": con["rattler_fraction"],
         "mean_contact_force_N": con["mean_contact_force_N"],
-        "unbalanced_force_ratio": ubf,
+        "unbalanced_force_ratio": bed["ubf"],
         "unbalanced_force_ratio_threshold": float(s["equilibrium_force_ratio"]),
-        "equilibrium_reached": bool(ubf < float(s["equilibrium_force_ratio"])),
-        "unbalanced_force_ratio_deck": float(m.group(2)) if m else None,
-        "kinetic_energy_J": ke,
-        "kinetic_energy_thermo_J": thermo[-1].get("KinEng") if thermo else None,
-        "rotational_energy_J": thermo[-1].get("erot") if thermo else None,
-        # -- PSD
-        "psd_scale_factor": float(s["psd_scale_factor"]),
+        "equilibrium_reached": bool(bed["ubf"] < float(s["equilibrium_force_ratio"])),
+        "unbalanced_force_ratio_deck": bed["eq_ratio_deck"],
+        "kinetic_energy_J": bed["ke"],
+        "kinetic_energy_thermo_J": bed["thermo_last"].get("KinEng"),
+        "rotational_energy_J": bed["thermo_last"].get("erot"),
+    }
+
+
+def psd_report(plan: Plan, diam: np.ndarray, atoms: dict) -> dict:
+    """The achieved grading against the target."""
+    d = np.sort(diam)
+    return {
+        "psd_scale_factor": float(plan.settings["psd_scale_factor"]),
         "truncate_below_mm_unscaled": float(plan.psd.truncate_below_mm),
-        "psd_ks_distance": ks_mass,
-        "psd_ks_distance_number": ks_num,
+        "psd_ks_distance": psdmod.ks_distance(plan.psd, diam, by="mass"),
+        "psd_ks_distance_number": psdmod.ks_distance(plan.psd, diam, by="number"),
         "psd_target": plan.psd.to_dict(),
         "d50_m": plan.d50_m,
-        "d50_achieved_m": float(np.sort(diam)[np.searchsorted(np.cumsum(np.sort(diam) ** 3) / np.sum(diam**3), 0.5)]),
+        "d50_achieved_m": float(d[np.searchsorted(np.cumsum(d**3) / np.sum(diam**3), 0.5)]),
         "cu": psdmod.cu(plan.psd),
         "r_min_m": float(atoms["radius"].min()),
         "r_max_m": float(atoms["radius"].max()),
-        # -- what the study decks need around bed.restart
+    }
+
+
+def study_interface_report(plan: Plan, surface_z_m: float) -> dict:
+    """What the study decks need around bed.restart: types, timestep, chamber, contact law."""
+    s, c, R = plan.settings, plan.contact, plan.chamber_radius_m
+    return {
         "n_types": 2,
         "atom_types": {"sand": 1, "walls_and_penetrator": 2},
         "timestep_s": plan.timestep_s,
@@ -393,8 +535,8 @@ def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_p
         "density_kg_m3": plan.density_kg_m3,
         "gravity_m_s2": plan.gravity_deck_m_s2,
         "gravity_physical_m_s2": float(s["gravity_m_s2"]),
-        "chamber_radius_m": plan.chamber_radius_m,
-        "chamber_diameter_m": 2 * plan.chamber_radius_m,
+        "chamber_radius_m": R,
+        "chamber_diameter_m": 2 * R,
         "chamber_height_m": plan.chamber_height_m,
         "chamber_bottom_z_m": 0.0,
         "chamber_walls": "primitive: fix wall_side ... zcylinder R 0 0, fix wall_floor ... zplane 0, "
@@ -403,13 +545,12 @@ def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_p
         "chamber_shell_diameters": plan.summary()["chamber_shell_diameters"],
         "shell_diameter_m": plan.shell_diameter_m,
         "shell_diameter_source": plan.penetrator_source,
-        "surface_z_m": por["surface_z_m"],
+        "surface_z_m": surface_z_m,
         "surface_definition": "mean over 2xD50 square columns (inside R - d_max) of the highest particle top z + r",
         "skin_m": plan.skin_m,
         "box": "x, y in [-1.01 R, 1.01 R], z in [-0.01 R, H + 0.01 R], boundary f f f",
-        "box_m": {"xlo": -1.01 * plan.chamber_radius_m, "xhi": 1.01 * plan.chamber_radius_m,
-                  "ylo": -1.01 * plan.chamber_radius_m, "yhi": 1.01 * plan.chamber_radius_m,
-                  "zlo": -0.01 * plan.chamber_radius_m, "zhi": plan.chamber_height_m + 0.01 * plan.chamber_radius_m},
+        "box_m": {"xlo": -1.01 * R, "xhi": 1.01 * R, "ylo": -1.01 * R, "yhi": 1.01 * R,
+                  "zlo": -0.01 * R, "zhi": plan.chamber_height_m + 0.01 * R},
         "wall_fix_ids": {"side": "wall_side", "floor": "wall_floor", "lid": "wall_lid"},
         "effective_modulus_Pa": c["effective_modulus_Pa"],
         "kratio_kn_over_ks": c["kratio_kn_over_ks"],
@@ -421,27 +562,71 @@ def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_p
         "normal_damping_ratio": c["normal_damping_ratio"],
         "shear_damping_ratio": c["shear_damping_ratio"],
         "pair_style": "gran model pfc/linear tangential history rolling_friction rrlinear",
-        # -- preparation history
+    }
+
+
+def history_report(plan: Plan, best: dict, trials: list, bed: dict) -> dict:
+    """How the bed was made: the tuning trials and the final friction and damping."""
+    return {
         "deposition_friction_deg": best["friction_deg"],
         "deposition_trials": [{k: t[k] for k in ("friction_deg", "porosity_core", "porosity_bulk", "time_s")}
                               for t in trials],
-        "damping_alpha": float(s["damping_alpha"]),
-        "final_friction_matrix": state["final_friction_matrix"],
-        "damping_fixes_left": state["damping_fixes_left"],
-        "equilibrium_time_s": float(m.group(1)) if m else None,
+        "damping_alpha": float(plan.settings["damping_alpha"]),
+        "final_friction_matrix": bed["state"]["final_friction_matrix"],
+        "damping_fixes_left": bed["state"]["damping_fixes_left"],
+        "equilibrium_time_s": bed["eq_time_s"],
         "warnings": plan.warnings,
-        # -- cost
-        "wall_time_s": wall,
-        "liggghts_loop_time_s": secs,
-        "timesteps_total": int(steps_total),
-        "particle_steps": psteps,
-        "particle_steps_per_s": psteps / secs if secs > 0 else None,
-        "mpi_ranks": ranks,
-        "fingerprint": fingerprint(cfg),
     }
+
+
+def cost_report(cost: dict, wall_s: float, ranks: int) -> dict:
+    return {
+        "wall_time_s": wall_s,
+        "liggghts_loop_time_s": cost["secs"],
+        "timesteps_total": cost["steps"],
+        "particle_steps": cost["psteps"],
+        "particle_steps_per_s": cost["psteps"] / cost["secs"] if cost["secs"] > 0 else None,
+        "mpi_ranks": ranks,
+    }
+
+
+def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_path: str | Path | None = None) -> dict:
+    """Prepare the bed described by ``cfg['sample']`` into ``outdir``; return the report.
+
+    A rerun with the same settings, decks and code keeps the completed phases
+    (and tuning trials) of ``outdir/work`` and continues an interrupted one from
+    its last resume point.
+    """
+    t0 = time.time()
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    log = Logger(Path(log_path) if log_path else None)
+    plan = make_plan(cfg)  # raises ConfigError on bad settings, before LIGGGHTS
+    for w in plan.warnings:
+        log("WARNING: " + w)
+    log("plan: " + ", ".join(f"{k} {v:.5g}" for k, v in plan.summary().items()))
+    binary = binary or cfg.get("engine", {}).get("binary")
+    liggghts.engine_path(binary)  # fail early if the engine is missing
+    work = open_work(out, cfg, log)
+    expand_restart = run_expand(plan, work / "expand", binary, ranks, log)
+    best, trials = tune_friction(plan, expand_restart, work, binary, ranks, log)
+    eq_dir = work / "equilibrate"
+    run_equilibrate(plan, best, eq_dir, binary, ranks, log)
+
+    bed = measure_bed(plan, eq_dir)
+    hand_on(eq_dir, out)
+    psd_figure(plan, bed["diam"], out / "psd.png")
+    wall = time.time() - t0
+    report = ({"scale": plan.scale, "particles": int(bed["atoms"]["id"].size), "seed": int(plan.settings["seed"])}
+              | structure_report(plan, bed)
+              | psd_report(plan, bed["diam"], bed["atoms"])
+              | study_interface_report(plan, bed["por"]["surface_z_m"])
+              | history_report(plan, best, trials, bed)
+              | cost_report(run_cost(work), wall, ranks)
+              | {"fingerprint": fingerprint(cfg)})
     liggghts.atomic_write_text(out / "sample_report.json", json.dumps(report, indent=1) + "\n")
     log(f"bed ready in {wall:.1f} s: porosity core {report['porosity_core']:.4f} bulk {report['porosity_bulk']:.4f}, "
-        f"Z {report['coordination_number']:.2f}, unbalanced ratio {ubf:.3g}, "
+        f"Z {report['coordination_number']:.2f}, unbalanced ratio {bed['ubf']:.3g}, "
         f"{report['particle_steps_per_s'] or 0:.3g} particle-steps/s")
     return report
 

@@ -233,3 +233,13 @@ properties:
         minimum: 0
         default: 10
         description: Warn when the chamber diameter is under this many shell diameters (largest w1/w2/w3 over cases).
+      restart_interval_s:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 100
+        default: 0.05
+        description: >-
+          Physical time between the resume points of the preparation (restart files of the running
+          phase, rounded to whole check_interval_s, at least one); a rerun with the same settings keeps
+          the completed phases and trials and continues the interrupted one from its last resume point.
+          Run control only: it does not change the bed.
