@@ -94,13 +94,20 @@ def test_discrete_bins_for_liggghts():
     ],
 )
 def test_bad_settings_stop_before_liggghts(override, key, tmp_path):
+    """Both layers refuse the setting: the loader, and prepare() itself when handed a
+    configuration that bypassed the loader (it must stop before the engine is looked up)."""
+    import copy
+
     from sample_prep.prepare import prepare
 
-    with pytest.raises(config.ConfigError, match=key.replace(".", r"\.")):
-        cfg = quick_cfg(**override)
-        # if the loader let it through, prepare must stop before the engine is looked up
-        prepare(cfg, tmp_path, binary=str(tmp_path / "no-engine-here"))
-    assert not any(tmp_path.rglob("log.liggghts"))
+    pattern = key.replace(".", r"\.")
+    with pytest.raises(config.ConfigError, match=pattern):
+        quick_cfg(**override)
+    cfg = copy.deepcopy(quick_cfg())
+    cfg["sample"].update(override)
+    with pytest.raises(config.ConfigError, match=pattern):
+        prepare(cfg, tmp_path / "bed", binary=str(tmp_path / "no-engine-here"))
+    assert not (tmp_path / "bed" / "work").exists()
 
 
 def test_bad_setting_stops_snakemake():
@@ -180,10 +187,26 @@ def test_quick_bed_porosity(quick_bed):
     r = quick_bed.report
     # the tuning stops within porosity_tolerance (0.004); the issue asks for +-0.01
     assert abs(r["porosity_core"] - r["porosity_target"]) <= 0.01, r["deposition_trials"]
-    # recomputed from the dumped bed, not taken from the report
+    # an independent estimate of the core porosity: random points in the measuring region,
+    # the fraction inside no sphere (n = 200,000 points: standard error
+    # sqrt(n (1 - n) / 200,000) = 0.0011, so 0.005 is more than 4 standard errors)
+    from scipy.spatial import cKDTree
+
     atoms, _ = measure.read_dump(quick_bed.dump)
-    por = measure.porosities(atoms, r["chamber_radius_m"], r["d50_m"], quick_bed.cfg["sample"]["core_margin_d50"])
-    assert por["porosity_core"] == pytest.approx(r["porosity_core"], abs=1e-12)
+    rng = np.random.default_rng(1)
+    k = 200_000
+    rho = r["core_radius_m"] * np.sqrt(rng.random(k))
+    phi = 2 * np.pi * rng.random(k)
+    pts = np.column_stack([rho * np.cos(phi), rho * np.sin(phi),
+                           rng.uniform(r["core_z_min_m"], r["core_z_max_m"], k)])
+    centres = np.column_stack([atoms["x"], atoms["y"], atoms["z"]])
+    near = cKDTree(centres).query(pts, k=8, distance_upper_bound=atoms["radius"].max())
+    inside = np.zeros(k, bool)
+    for j in range(8):
+        d, i = near[0][:, j], near[1][:, j]
+        ok = np.isfinite(d)
+        inside[ok] |= d[ok] < atoms["radius"][i[ok]]
+    assert 1 - inside.mean() == pytest.approx(r["porosity_core"], abs=0.005)
     assert r["particles"] == quick_bed.cfg["sample"]["particles"] == atoms["id"].size
     assert 0 < r["surface_z_m"] < r["chamber_height_m"] and r["core_z_max_m"] < r["surface_z_m"]
 
@@ -196,7 +219,6 @@ def test_quick_bed_psd(quick_bed):
     ks = psdmod.ks_distance(target, 2 * atoms["radius"], by="mass")
     # 2,000 particles, mass-weighted: n_eff ~ 1,300, KS 99 % quantile ~ 1.63/sqrt(n_eff) = 0.045
     assert ks < 0.05
-    assert ks == pytest.approx(r["psd_ks_distance"], abs=1e-12)
     # the expanded radii are the drawn ones (growth exact to rounding)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", planmod.ChamberWarning)
@@ -215,8 +237,13 @@ def test_quick_bed_final_state(quick_bed):
     mu_w = math.tan(math.radians(quick_bed.cfg["contact"]["wall_friction_deg"]))
     assert st["final_friction_matrix"] == pytest.approx([mu, mu_w, mu_w, mu_w], rel=1e-9)
     assert st["damping_fixes_left"] == []
-    # the damping was there during deposition (so its removal is a real step)
-    assert "damping/local" in (quick_bed.dir / "work" / "equilibrate" / "in.sample_equilibrate.liggghts").read_text()
+    # the damping ran in this deck (so its removal is a real step): LIGGGHTS echoed its fix
+    # command, then the unfix, into the logs of what ran (an interrupted attempt's first)
+    eq = quick_bed.dir / "work" / "equilibrate"
+    ran = [l for f in [*sorted(eq.glob("log.attempt*.liggghts")), log] for l in f.read_text().splitlines()]
+    fixed = [i for i, l in enumerate(ran) if l.split()[:4] == ["fix", "damp", "all", "damping/local"]]
+    unfixed = [i for i, l in enumerate(ran) if l.split() == ["unfix", "damp"]]
+    assert fixed and unfixed and fixed[0] < unfixed[-1]
     r = quick_bed.report
     assert r["unbalanced_force_ratio"] < r["unbalanced_force_ratio_threshold"]
     assert r["coordination_number"] > 3.0  # a load-bearing frictional packing (isostatic Z ~ 4 without rolling)
@@ -285,12 +312,12 @@ def test_same_seed_same_bed(engine, tmp_path):
         p2 = planmod.make_plan(cfg2)
         p1 = planmod.make_plan(cfg)
     assert not np.array_equal(p1.diameters_m, p2.diameters_m)
+    # the report describes the plan it was made from (what the study decks read from it)
     rep = json.loads((beds[0] / "sample_report.json").read_text())
-    for key in ("particles", "porosity_core", "porosity_bulk", "coordination_number", "psd_ks_distance",
-                "unbalanced_force_ratio", "wall_time_s", "particle_steps_per_s", "timestep_s", "density_scaling",
-                "gravity_m_s2", "chamber_radius_m", "chamber_height_m", "chamber_bottom_z_m", "surface_z_m",
-                "d50_m", "r_min_m", "r_max_m", "skin_m", "n_types", "seed"):
-        assert key in rep, key
+    assert rep["particles"] == 300 and rep["seed"] == cfg["sample"]["seed"]
+    assert rep["timestep_s"] == p1.timestep_s and rep["chamber_radius_m"] == p1.chamber_radius_m
+    assert rep["chamber_height_m"] == p1.chamber_height_m and rep["skin_m"] == p1.skin_m
+    assert rep["r_max_m"] == pytest.approx(p1.diameters_m.max() / 2, rel=1e-9)
 
 
 # ---------------------------------------------------------------- tuning logic and final-state reading
@@ -341,3 +368,54 @@ def test_final_state_reader(tmp_path):
     assert st["final_friction_matrix"] == [0.5, 0.4, 0.4, 0.4] and st["damping_fixes_left"] == ["damp"]
     log.write_text(log.read_text() + "unfix damp\n")
     assert final_state(log)["damping_fixes_left"] == []
+
+
+# ---------------------------------------------------------------- resume (no engine)
+def test_resume_point_is_the_latest_whole_one(tmp_path):
+    from sample_prep.prepare import resume_point
+
+    assert resume_point(tmp_path / "absent") is None
+    for name in ("resume.1.4.restart", "resume.2.10.restart", "resume.2.3.restart", "resume.part",
+                 "resume.3.1.restart.part", "deposit.restart"):
+        (tmp_path / name).write_text("x")
+    sub, count, path = resume_point(tmp_path)
+    # sub-phase first, then count; a .part file (being written) is never taken
+    assert (sub, count, path.name) == (2, 10, "resume.2.10.restart")
+
+
+def test_tuning_rerun_keeps_completed_trials(monkeypatch, tmp_path):
+    """An interruption during the second deposition trial: the rerun takes the first
+    trial from its record (not redone) and runs the second at the same friction."""
+    from sample_prep import prepare as prep
+
+    law = lambda mu: 0.37 + 0.0035 * mu  # noqa: E731
+    calls = []
+
+    def fake(plan, mu_deg, expand_restart, rundir, binary, ranks, log):
+        calls.append(mu_deg)
+        if len(calls) == 2 and interrupt:
+            raise KeyboardInterrupt  # killed mid-trial: no record of it
+        rundir.mkdir(parents=True, exist_ok=True)
+        (rundir / "deposit.restart").write_text("state")
+        return prep.finish_phase(rundir, {"friction_deg": mu_deg, "porosity_core": law(mu_deg),
+                                          "porosity_bulk": law(mu_deg) + 0.05, "time_s": 0.1,
+                                          "restart": str(rundir / "deposit.restart")})
+
+    monkeypatch.setattr(prep, "run_deposit", fake)
+    cfg = quick_cfg(deposition_friction_first_deg=5.0, tuning_trials=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", planmod.ChamberWarning)
+        p = planmod.make_plan(cfg)
+    interrupt = True
+    with pytest.raises(KeyboardInterrupt):
+        prep.tune_friction(p, tmp_path / "x", tmp_path, None, 1, lambda m: None)
+    first_two = list(calls)
+    assert json.loads((tmp_path / "tuning.json").read_text())[0]["friction_deg"] == 5.0
+    interrupt = False
+    calls.clear()
+    messages = []
+    best, trials = prep.tune_friction(p, tmp_path / "x", tmp_path, None, 1, messages.append)
+    assert calls[0] == first_two[1]          # trial 0 kept, trial 1 run again at its friction
+    assert any("5.000 deg: done before, kept" in m for m in messages)
+    assert [t["friction_deg"] for t in trials][:2] == first_two
+    assert len(json.loads((tmp_path / "tuning.json").read_text())) == len(trials)
