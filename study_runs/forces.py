@@ -41,8 +41,11 @@ CSV_COLUMNS = ["time_s", "displacement_m", "diameter_increment", "foot_force_N",
 
 def read_raw(path: str | Path) -> np.ndarray:
     """Rows of one ave/time file: step + RAW_COLUMNS (empty array if no rows)."""
-    rows = [line.split() for line in Path(path).read_text().splitlines()
-            if line.strip() and not line.startswith("#")]
+    text = Path(path).read_text()
+    lines = text.splitlines()
+    if lines and not text.endswith("\n"):
+        lines = lines[:-1]  # a killed attempt's partial last row (the resume redoes that step)
+    rows = [line.split() for line in lines if line.strip() and not line.startswith("#")]
     if not rows:
         return np.zeros((0, 1 + len(RAW_COLUMNS)))
     a = np.asarray(rows, dtype=float)
@@ -63,6 +66,8 @@ def read_local_dump(path: str | Path) -> dict[int, np.ndarray]:
             # ITEM: TIMESTEP, step, ITEM: NUMBER, n, ITEM: BOX, 3 bounds, ITEM: ENTRIES
             start = i + 9
             block = lines[start:start + count]
+            if len(block) < count or (block and len(block[-1].split()) != len(block[0].split())):
+                break  # a killed attempt's last, partial snapshot (the resume redoes it)
             if count:
                 data = np.array([ln.split() for ln in block], dtype=float)
             else:

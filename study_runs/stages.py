@@ -8,7 +8,7 @@ run folder `results/{scale}/{case}/{stage}/`.
 Resume: the deck writes restart files every `output.restart_interval_s` into
 `restart/`; `restart/attempts.json` records a fingerprint of the deck and its
 variables (and the input files). A rerun with the same fingerprint resumes from
-the latest restart file, running only the remaining steps, and its force output
+the latest whole restart file (`latest_restart`), running only the remaining steps, and its force output
 (one file per attempt) is merged with the earlier attempts'; a rerun with a
 different fingerprint starts over. After a successful run the restart files are
 removed (final.restart hands the state on to the next stage).
@@ -271,13 +271,38 @@ def fingerprint(p: Plan) -> str:
 _RESTART_RE = re.compile(r"\.(\d+)\.restart$")
 
 
+def last_force_step(rundir: Path) -> int:
+    """The last step of any attempt's force output (-1 if none). The ave/time file is
+    flushed row by row, so a killed attempt leaves every row it computed."""
+    last = -1
+    for f in rundir.glob("forces_raw.*.txt"):
+        for line in f.read_text(errors="replace").splitlines():
+            tok = line.split()
+            if len(tok) == 1 + len(F.RAW_COLUMNS) and not line.startswith("#"):
+                last = max(last, int(float(tok[0])))
+    return last
+
+
 def latest_restart(rundir: Path, stage: str) -> tuple[int, Path] | None:
-    best = None
+    """The latest restart file a resume can take: (step, path), or None.
+
+    LIGGGHTS writes a periodic restart in place, so a run killed while writing one
+    leaves it partial. A restart at step s is known whole when the run went on past
+    it (a force row after s: LIGGGHTS computes a later step only after it closed
+    the restart of step s) or when every attempt ended by itself (its wall time is
+    in attempts.json; an interrupted or failed attempt has none).
+    """
+    state_file = rundir / "restart" / "attempts.json"
+    attempts = json.loads(state_file.read_text())["attempts"] if state_file.exists() else []
+    all_ended = bool(attempts) and all("wall_s" in a for a in attempts)
+    reached = last_force_step(rundir)
+    found = []
     for f in (rundir / "restart").glob(f"{stage}.*.restart"):
         m = _RESTART_RE.search(f.name)
-        if m and (best is None or int(m.group(1)) > best[0]):
-            best = (int(m.group(1)), f)
-    return best
+        if m:
+            found.append((int(m.group(1)), f))
+    whole = [(s, f) for s, f in found if all_ended or s < reached]
+    return max(whole, key=lambda sf: sf[0]) if whole else None
 
 
 def _clean(rundir: Path) -> None:

@@ -162,7 +162,40 @@ def test_bad_settings_fail_before_any_run(inputs, tmp_path):
     cfg = quick_cfg(burial={"method": "push", "tip_depth_m": 0.0123})
     with pytest.raises(ConfigError, match="burial.tip_depth_m"):
         stages.plan(cfg, "burial", CASE, results=tmp_path, **inputs)
-    assert not any(tmp_path.rglob("*.restart"))
+    # run() refuses it too, before it makes a run folder or starts the engine
+    with pytest.raises(ConfigError, match="burial.tip_depth_m"):
+        stages.run(cfg, "burial", CASE, results=tmp_path, **inputs)
+    assert not (tmp_path / CASE).exists()
+
+
+def test_resume_takes_only_a_whole_restart(tmp_path):
+    """A run killed while LIGGGHTS wrote its newest periodic restart leaves it partial:
+    the resume takes the newest restart the run is known to have gone past."""
+    import json
+
+    rundir = tmp_path / "opening"
+    (rundir / "restart").mkdir(parents=True)
+    assert stages.latest_restart(rundir, "opening") is None
+    for step in (200, 400, 600):
+        (rundir / "restart" / f"opening.{step}.restart").write_bytes(b"x")
+    row = lambda step: " ".join([str(step)] + ["0.0"] * len(F.RAW_COLUMNS))  # noqa: E731
+    # killed: force rows up to step 600 (the row of 600 comes before its restart), no wall time
+    (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 601, 100)) + "\n" + row(700)[:5])
+    attempts = {"fingerprint": "f", "attempts": [{"part": 0, "start_step": 0, "stop_at_s": None}]}
+    (rundir / "restart" / "attempts.json").write_text(json.dumps(attempts))
+    assert stages.latest_restart(rundir, "opening")[0] == 400
+    # the partial row of step 700 was being written: the run went past 600
+    (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 701, 100)) + "\n")
+    assert stages.latest_restart(rundir, "opening")[0] == 600
+    # and a partial last row is not read as data
+    assert F.read_raw(rundir / "forces_raw.0.txt")[-1, 0] == 700
+    (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 701, 100)) + "\n" + row(800)[:9])
+    assert F.read_raw(rundir / "forces_raw.0.txt")[-1, 0] == 700
+    # an attempt that ended by itself (stop_at_s) closed every restart it wrote
+    (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 601, 100)) + "\n")
+    attempts["attempts"][0]["wall_s"] = 1.0
+    (rundir / "restart" / "attempts.json").write_text(json.dumps(attempts))
+    assert stages.latest_restart(rundir, "opening")[0] == 600
 
 
 # --------------------------------------------------------------------------- engine runs
