@@ -419,3 +419,88 @@ def test_tuning_rerun_keeps_completed_trials(monkeypatch, tmp_path):
     assert any("5.000 deg: done before, kept" in m for m in messages)
     assert [t["friction_deg"] for t in trials][:2] == first_two
     assert len(json.loads((tmp_path / "tuning.json").read_text())) == len(trials)
+
+
+# ---------------------------------------------------------------- resume (engine)
+# 300 particles, tuned (two trials: the tolerance is never met, so the second always runs),
+# short times, a resume point every 2 checks
+RESUME_BED = dict(particles=300, deposition_friction_first_deg=7.0, tuning_trials=2, porosity_tolerance=1e-6,
+                  deposition_time_s=0.08, equilibrium_time_s=0.01, expansion_stages=4, core_margin_d50=1,
+                  restart_interval_s=0.01)
+# porosity of a resumed preparation against the uninterrupted one: see the test's docstring
+RESUME_POROSITY_TOL = 0.01
+
+
+def _killed_preparation(out: Path, sample: dict, wait_for: str, timeout: float = 300) -> None:
+    """Start the preparation in its own process group and kill it (SIGKILL, engine
+    included) as soon as a file matching ``wait_for`` appears under ``out``."""
+    import os
+    import signal
+    import sys
+    import time
+
+    # floats in fixed point: YAML reads "1e-06" as a string
+    sets = [f"--set=sample.{k}={v:.12f}" if isinstance(v, float) else f"--set=sample.{k}={v}"
+            for k, v in sample.items()]
+    proc = subprocess.Popen([sys.executable, "-m", "sample_prep.prepare", "--out", str(out), "--scale", "quick",
+                             *sets], cwd=REPO, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t0 = time.time()
+    try:
+        while not list(out.glob(wait_for)):
+            assert proc.poll() is None, "the preparation ended before it could be interrupted"
+            assert time.time() - t0 < timeout
+            time.sleep(0.02)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+
+
+@pytest.mark.engine
+def test_killed_preparation_resumes(engine, tmp_path):
+    """Killed during the second deposition trial (after its first resume point), the
+    rerun keeps the expansion and the first trial (not redone), continues the second
+    from its resume point and ends with the uninterrupted run's particles and porosity.
+
+    Tolerance: the resumed trial restarts from a restart file, which in LIGGGHTS
+    rebuilds the neighbour and contact lists; if the summation order changes, the
+    round-off grows through the deposition's collisions into another packing of the
+    same grains at the same friction. Its porosity then differs like a repeat at
+    another seed does, not more: 0.01 (2.5 x the tuning tolerance 0.004) for this
+    300-grain bed. The test prints the measured difference.
+    """
+    import re
+
+    from sample_prep.prepare import prepare
+
+    cfg = quick_cfg(**RESUME_BED)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", planmod.ChamberWarning)
+        full = prepare(cfg, tmp_path / "full", binary=engine)
+    cut = tmp_path / "cut"
+    _killed_preparation(cut, RESUME_BED, "work/deposit_01/resume.*.restart")
+    assert not (cut / "sample_report.json").exists()
+    kept = {f: f.stat().st_mtime_ns for f in (cut / "work" / "expand" / "log.liggghts",
+                                               cut / "work" / "deposit_00" / "log.liggghts")}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", planmod.ChamberWarning)
+        resumed = prepare(cfg, cut, binary=engine, log_path=cut / "rerun.log")
+    text = (cut / "rerun.log").read_text()
+    assert "expansion: done before, kept" in text
+    assert "deposition trial at 7.000 deg: done before, kept" in text
+    m = re.search(r"deposition trial at [0-9.]+ deg: resuming from resume\.1\.(\d+)\.restart", text)
+    assert m and int(m.group(1)) >= 2, text
+    assert {f: f.stat().st_mtime_ns for f in kept} == kept        # not redone
+    assert list((cut / "work" / "deposit_01").glob("log.attempt*.liggghts"))  # the killed attempt's log kept
+    assert not list((cut / "work").rglob("resume.*.restart"))    # resume points dropped once complete
+    # the same search: the same frictions; the first trial's record is the uninterrupted one's
+    assert [t["friction_deg"] for t in resumed["deposition_trials"]] == \
+        [t["friction_deg"] for t in full["deposition_trials"]]
+    assert resumed["deposition_trials"][0] == full["deposition_trials"][0]
+    atoms, _ = measure.read_dump(cut / "bed.dump")
+    assert resumed["particles"] == full["particles"] == atoms["id"].size == 300
+    diff = {k: abs(resumed[k] - full[k]) for k in ("porosity_core", "porosity_bulk")}
+    print(f"resumed vs uninterrupted bed: {diff}, trial 2 porosity "
+          f"{resumed['deposition_trials'][1]['porosity_core']:.6f} vs {full['deposition_trials'][1]['porosity_core']:.6f}")
+    assert diff["porosity_core"] <= RESUME_POROSITY_TOL and diff["porosity_bulk"] <= RESUME_POROSITY_TOL

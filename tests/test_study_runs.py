@@ -318,47 +318,117 @@ def test_runs_are_reproducible(inputs, tmp_path):
         assert np.allclose(a[col], b[col], rtol=1e-9, atol=1e-9), col
 
 
-RESUME_TOL = 0.02     # of the run's force scale, at every row after the resume point
-RESUME_FIRST_TOL = 1e-3   # the first output row after it (the restart reproduces the state)
+RESUME_SHORT = 0.04                  # s of opening in the resume test
+RESUME_RESTART = 0.01                # s between its restarts
+RESUME_FIRST_TOL = 1e-3              # the first row after the resume point, of the run's force scale
+RESUME_TOL = 0.05                    # every later row, of the run's force scale
+RESUME_CFG = {"burial": {"method": "remove", "tip_depth_m": 0.03, "settle_s": 0.005, "relax_s": 0.005},
+              "output": {"restart_interval_s": RESUME_RESTART}}
 
 
-def _opening_from_burial(quick_study, root: Path) -> None:
-    """A scratch results folder whose case1/burial holds the pipeline's burial state."""
-    for stage, names in (("burial", ("final.restart", "stage_report.json")), ("penetration", ("stage_report.json",))):
-        d = root / CASE / stage
-        d.mkdir(parents=True, exist_ok=True)
-        for n in names:
-            (d / n).write_bytes((quick_study["dir"] / stage / n).read_bytes())
+def _killed_stage(stage: str, results: Path, sample_dir: Path, mesh_dir: Path, timeout: float = 300) -> None:
+    """Run one stage in its own process group and kill it (SIGKILL, engine included)
+    once it is known to have gone past its first periodic restart."""
+    import json
+    import signal
+    import sys
+    import time
+
+    code = ("import json, sys, yaml\n"
+            "from burrow import config as c\n"
+            "from study_runs import stages\n"
+            "raw = c.deep_merge(yaml.safe_load(open('config/config.yaml')), {'scale': 'quick'})\n"
+            "cfg = c.resolve(c.deep_merge(raw, json.loads(sys.argv[1])))\n"
+            f"stages.run(cfg, {stage!r}, {CASE!r}, results=sys.argv[2], duration_s={RESUME_SHORT!r}, "
+            "sample_dir=sys.argv[3], mesh_dir=sys.argv[4])\n")
+    rundir = results / CASE / stage
+    proc = subprocess.Popen([sys.executable, "-c", code, json.dumps(RESUME_CFG), str(results), str(sample_dir),
+                             str(mesh_dir)], cwd=REPO, start_new_session=True)
+    t0 = time.time()
+    try:
+        while True:
+            assert proc.poll() is None, "the stage ended before it could be interrupted"
+            assert time.time() - t0 < timeout
+            if stages.latest_restart(rundir, stage) is not None:   # a restart the run went past
+                return
+            time.sleep(0.05)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+
+
+def _frame(path: Path) -> np.ndarray:
+    rows = [ln.split() for ln in path.read_text().splitlines()[9:]]
+    a = np.array(rows, dtype=float)
+    return a[np.argsort(a[:, 0])]
 
 
 @pytest.mark.engine
 @pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
-def test_interrupted_run_resumes_from_its_restart(quick_study, inputs, tmp_path):
-    """A shortened opening (0.04 s) interrupted at 0.03 s resumes from its 0.02 s
-    restart and ends with the uninterrupted run's forces. The opening is used
-    because its contact network is confined and quasi-static; a restart is not
-    bit-exact in LIGGGHTS (neighbour lists and contact lists are rebuilt in
-    another order, so the sums round differently), and in the sparse contacts of
-    the quick bed's direct penetration single-grain impacts amplify that
-    round-off into different force histories within milliseconds."""
-    cfg = quick_cfg(output={"restart_interval_s": 0.02})
-    kw = dict(duration_s=0.04, **inputs)
-    _opening_from_burial(quick_study, tmp_path / "full")
-    _opening_from_burial(quick_study, tmp_path / "cut")
-    full = F.read_csv(stages.run(cfg, "opening", CASE, results=tmp_path / "full", **kw))
-    res = tmp_path / "cut"
-    assert stages.run(cfg, "opening", CASE, results=res, stop_at_s=0.03, **kw) is None
-    rundir = res / CASE / "opening"
+def test_killed_stage_resumes_from_its_restart(inputs, tmp_path):
+    """A shortened opening (0.04 s, restarts every 0.01 s, from a wished-in-place
+    burial) killed once it went past its first restart resumes from it.
+
+    Exact where it must be: the rows before the restart are the killed attempt's
+    own; every particle's position, velocity and displacement right after the
+    read-back (the frame the resumed attempt writes at its first step) equal the
+    uninterrupted run's frame at that step to the dump's 6 printed digits; the
+    wall contacts there (positions and forces, 10 printed digits) too.
+    Then: a LIGGGHTS restart rebuilds the neighbour and contact lists, so the
+    force sums may round differently and the granular dynamics amplify that:
+    the first row after the restart within 1e-3 of the run's force scale (the
+    largest |force|), every later row within 5 % (issue 12 measured 4.6 % 0.15 s
+    after a resume in a full-length opening; the lead's seed-to-seed spread of the
+    regression quantities is the yardstick for anything longer). The test prints
+    the measured differences."""
+    import json
+
+    cfg = quick_cfg(**RESUME_CFG)
+    full_res, cut_res = tmp_path / "full", tmp_path / "cut"
+    stages.run(cfg, "burial", CASE, results=full_res, **inputs)
+    (cut_res / CASE / "burial").mkdir(parents=True)
+    for name in ("final.restart", "stage_report.json"):
+        (cut_res / CASE / "burial" / name).write_bytes((full_res / CASE / "burial" / name).read_bytes())
+    kw = dict(duration_s=RESUME_SHORT, **inputs)
+    full = F.read_csv(stages.run(cfg, "opening", CASE, results=full_res, **kw))
+
+    _killed_stage("opening", cut_res, inputs["sample_dir"], inputs["mesh_dir"])
+    rundir = cut_res / CASE / "opening"
     assert not (rundir / "forces.csv").exists()
-    dt = stages.plan(cfg, "opening", CASE, results=res, **kw).variables["dt"]
-    assert stages.latest_restart(rundir, "opening")[0] == round(0.02 / dt)
-    cut = F.read_csv(stages.run(cfg, "opening", CASE, results=res, **kw))
-    state = __import__("json").loads((rundir / "stage_report.json").read_text())
-    assert [a["start_step"] > 0 for a in state["attempts"]] == [False, True]
+    p = stages.plan(cfg, "opening", CASE, results=cut_res, **kw)
+    dt, n_out = p.variables["dt"], p.meta["steps_per_output"]
+    step_r = stages.latest_restart(rundir, "opening")[0]
+    assert 0 < step_r < p.meta["steps"] and step_r % round(RESUME_RESTART / dt) == 0
+    cut = F.read_csv(stages.run(cfg, "opening", CASE, results=cut_res, **kw))
+    attempts = json.loads((rundir / "stage_report.json").read_text())["attempts"]
+    assert [a["start_step"] for a in attempts] == [0, step_r]
+    assert "wall_s" not in attempts[0]               # the first attempt was killed
     assert np.array_equal(full["time_s"], cut["time_s"])
-    before = full["time_s"] <= 0.02 + 1e-12
+
+    # the state read back from the restart
+    a = _frame(full_res / CASE / "opening" / "frames" / f"particles.{step_r}.dump")
+    b = _frame(rundir / "frames" / f"particles.{step_r}.dump")
+    cols = {"x": 2, "vx": 5, "disp": 12}
+    assert a.shape == b.shape and np.array_equal(a[:, 0], b[:, 0])
+    for name, j in cols.items():
+        block = slice(j, j + 3)
+        scale = np.max(np.abs(a[:, block]))
+        assert np.allclose(a[:, block], b[:, block], rtol=1e-5, atol=1e-5 * scale), name
+    wa = F.read_local_dump(full_res / CASE / "opening" / "wall_contacts.0.dump")[step_r]
+    wb = F.read_local_dump(rundir / "wall_contacts.1.dump")[step_r]
+    order = lambda w: w[np.lexsort((w[:, 7], w[:, 6], w[:, 8]))]  # noqa: E731  (atom, mesh, triangle)
+    wa, wb = order(wa), order(wb)
+    assert wa.shape == wb.shape and np.array_equal(wa[:, 6:9], wb[:, 6:9])
+    fscale = max(np.max(np.abs(wa[:, 9:12])), 1e-12)
+    assert np.allclose(wa[:, :6], wb[:, :6], rtol=1e-9, atol=1e-12)
+    assert np.allclose(wa[:, 9:], wb[:, 9:], rtol=1e-8, atol=1e-8 * fscale)
+
+    t_r = step_r * dt
+    before = full["time_s"] <= t_r + 1e-12
     after = ~before
     first = np.argmax(after)
+    assert round(full["time_s"][first] / dt) == step_r + n_out
     for col in ("foot_force_N", "shell_force_N", "expansion_force_N"):
         scale = max(np.max(np.abs(full[col])), 1e-9)
         diff = np.abs(full[col] - cut[col])
