@@ -423,12 +423,10 @@ def test_tuning_rerun_keeps_completed_trials(monkeypatch, tmp_path):
 
 # ---------------------------------------------------------------- resume (engine)
 # 300 particles, tuned (two trials: the tolerance is never met, so the second always runs),
-# short times, a resume point every 2 checks
+# short times, a resume point every 2 checks (0.01 s)
 RESUME_BED = dict(particles=300, deposition_friction_first_deg=7.0, tuning_trials=2, porosity_tolerance=1e-6,
-                  deposition_time_s=0.08, equilibrium_time_s=0.01, expansion_stages=4, core_margin_d50=1,
+                  deposition_time_s=0.08, equilibrium_time_s=0.02, expansion_stages=4, core_margin_d50=1,
                   restart_interval_s=0.01)
-# porosity of a resumed preparation against the uninterrupted one: see the test's docstring
-RESUME_POROSITY_TOL = 0.01
 
 
 def _killed_preparation(out: Path, sample: dict, wait_for: str, timeout: float = 300) -> None:
@@ -459,16 +457,19 @@ def _killed_preparation(out: Path, sample: dict, wait_for: str, timeout: float =
 
 @pytest.mark.engine
 def test_killed_preparation_resumes(engine, tmp_path):
-    """Killed during the second deposition trial (after its first resume point), the
-    rerun keeps the expansion and the first trial (not redone), continues the second
-    from its resume point and ends with the uninterrupted run's particles and porosity.
+    """Killed during the second deposition trial (after its first resume point), then
+    again during the undamped equilibrium cycling, the reruns keep what was completed
+    (the expansion, the first trial, then the second; not redone) and continue the
+    interrupted phase from its resume point.
 
-    Tolerance: the resumed trial restarts from a restart file, which in LIGGGHTS
-    rebuilds the neighbour and contact lists; if the summation order changes, the
-    round-off grows through the deposition's collisions into another packing of the
-    same grains at the same friction. Its porosity then differs like a repeat at
-    another seed does, not more: 0.01 (2.5 x the tuning tolerance 0.004) for this
-    300-grain bed. The test prints the measured difference.
+    Tolerance: none. The final bed (bed.dump, every particle's position, velocity,
+    force and spin to 17 digits) is byte-identical to the uninterrupted run's, so its
+    particle count and porosity are exact. That holds in serial because the decks
+    cycle in runs of one check interval and a resume point falls between two of them:
+    the uninterrupted run rebuilds its neighbour lists at that run boundary just as
+    the resumed one does after reading the restart, so both sum the forces in the same
+    order. (Measured for a resume in each phase: expansion, deposition, damped and
+    undamped equilibrium.)
     """
     import re
 
@@ -479,28 +480,26 @@ def test_killed_preparation_resumes(engine, tmp_path):
         warnings.simplefilter("ignore", planmod.ChamberWarning)
         full = prepare(cfg, tmp_path / "full", binary=engine)
     cut = tmp_path / "cut"
+    work = cut / "work"
     _killed_preparation(cut, RESUME_BED, "work/deposit_01/resume.*.restart")
+    kept = {f: f.stat().st_mtime_ns for f in (work / "expand" / "log.liggghts", work / "deposit_00" / "log.liggghts")}
+    _killed_preparation(cut, RESUME_BED, "work/equilibrate/resume.3.*.restart")
     assert not (cut / "sample_report.json").exists()
-    kept = {f: f.stat().st_mtime_ns for f in (cut / "work" / "expand" / "log.liggghts",
-                                               cut / "work" / "deposit_00" / "log.liggghts")}
+    kept[work / "deposit_01" / "log.liggghts"] = (work / "deposit_01" / "log.liggghts").stat().st_mtime_ns
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", planmod.ChamberWarning)
         resumed = prepare(cfg, cut, binary=engine, log_path=cut / "rerun.log")
     text = (cut / "rerun.log").read_text()
     assert "expansion: done before, kept" in text
     assert "deposition trial at 7.000 deg: done before, kept" in text
-    m = re.search(r"deposition trial at [0-9.]+ deg: resuming from resume\.1\.(\d+)\.restart", text)
-    assert m and int(m.group(1)) >= 2, text
+    assert "deposition trial at 3.500 deg: done before, kept" in text
+    assert re.search(r"equilibrium: resuming from resume\.3\.\d+\.restart", text), text
     assert {f: f.stat().st_mtime_ns for f in kept} == kept        # not redone
-    assert list((cut / "work" / "deposit_01").glob("log.attempt*.liggghts"))  # the killed attempt's log kept
-    assert not list((cut / "work").rglob("resume.*.restart"))    # resume points dropped once complete
-    # the same search: the same frictions; the first trial's record is the uninterrupted one's
-    assert [t["friction_deg"] for t in resumed["deposition_trials"]] == \
-        [t["friction_deg"] for t in full["deposition_trials"]]
-    assert resumed["deposition_trials"][0] == full["deposition_trials"][0]
-    atoms, _ = measure.read_dump(cut / "bed.dump")
-    assert resumed["particles"] == full["particles"] == atoms["id"].size == 300
-    diff = {k: abs(resumed[k] - full[k]) for k in ("porosity_core", "porosity_bulk")}
-    print(f"resumed vs uninterrupted bed: {diff}, trial 2 porosity "
-          f"{resumed['deposition_trials'][1]['porosity_core']:.6f} vs {full['deposition_trials'][1]['porosity_core']:.6f}")
-    assert diff["porosity_core"] <= RESUME_POROSITY_TOL and diff["porosity_bulk"] <= RESUME_POROSITY_TOL
+    # the killed attempts' logs are kept (what they flushed counts in the cost)
+    assert list((work / "deposit_01").glob("log.attempt*.liggghts"))
+    assert list((work / "equilibrate").glob("log.attempt*.liggghts"))
+    assert not list(work.rglob("resume.*.restart"))              # resume points dropped once complete
+    assert json.loads((work / "tuning.json").read_text()) == full["deposition_trials"] == resumed["deposition_trials"]
+    assert resumed["particles"] == full["particles"] == 300
+    assert (cut / "bed.dump").read_bytes() == (tmp_path / "full" / "bed.dump").read_bytes()
+    assert resumed["porosity_core"] == full["porosity_core"] and resumed["porosity_bulk"] == full["porosity_bulk"]
