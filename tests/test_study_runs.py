@@ -446,9 +446,9 @@ def test_killed_stage_resumes_from_its_restart(inputs, tmp_path):
     for col in ("foot_force_N", "shell_force_N", "expansion_force_N"):
         scale = max(np.max(np.abs(full[col])), 1e-9)
         diff = np.abs(full[col] - cut[col])
-        print(f"resume_vs_uninterrupted {col}: scale {scale:.4g} N, rows after the resume "
-              f"{np.array2string(diff[first:first + 8] / scale, formatter={'float_kind': lambda x: f'{x:.1e}'})}, max {np.max(diff[after]) / scale:.2e}, "
-              f"end {diff[-1] / scale:.2e}")
+        rows = " ".join(f"{x:.1e}" for x in diff[first:first + 8] / scale)
+        print(f"resume_vs_uninterrupted {col}: scale {scale:.4g} N, rows after the resume [{rows}], "
+              f"max {np.max(diff[after]) / scale:.2e}, end {diff[-1] / scale:.2e}")
         assert np.array_equal(full[col][before], cut[col][before]), col   # the first attempt's rows
         assert diff[first] <= RESUME_FIRST_TOL * scale, col
         assert np.sqrt(np.mean(diff[after] ** 2)) <= RESUME_RMS_TOL * scale, col

@@ -240,6 +240,7 @@ properties:
         default: 0.05
         description: >-
           Physical time between the resume points of the preparation (restart files of the running
-          phase, rounded to whole check_interval_s, at least one); a rerun with the same settings keeps
-          the completed phases and trials and continues the interrupted one from its last resume point.
-          Run control only: it does not change the bed.
+          phase, rounded to whole check intervals, or growth steps during the expansion; at least one);
+          a rerun with the same settings keeps the completed phases and trials and continues the
+          interrupted one from its last resume point. Run control only: the bed is byte-identical
+          whatever the interval (serial), and it is left out of the bed's fingerprint.
