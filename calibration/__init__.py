@@ -1,6 +1,6 @@
 """Stage package: calibration of the contact law by drained triaxial tests.
 
-- :mod:`calibration.triaxial`: ``simulate(params, sigma3_kPa, preset, seed)`` runs one
+- the triaxial model is shared code, :mod:`burrow.triaxial`: ``simulate(params, sigma3_kPa, preset, seed)`` runs one
   drained triaxial compression test (liggghts_inputs/in.triaxial.liggghts) of the
   unscaled Ottawa F65 grading, cached on disk by its parameters; ``simulate_many`` runs
   a list of them in parallel processes.

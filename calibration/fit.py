@@ -26,12 +26,13 @@ import numpy as np
 import pandas as pd
 
 from burrow import REPO
+from burrow import contact
 from burrow import measured as burrow_measured
+from burrow import triaxial
 from burrow.liggghts import atomic_write_text
 
 from . import misfit as mf
 from . import optimise
-from . import triaxial
 
 #: Free parameters: (name in the optimiser, simulate() key, transform to the simulate() value)
 FREE = {
@@ -161,7 +162,7 @@ def fit_reading(reading: str, cfg: dict, preset_name: str, workers: int = 1,
     for s3 in targets:  # refuse a dynamic test before anything runs
         triaxial.check_inputs(s3, pre, cfg)
     t1 = table1(cfg)
-    kratio = triaxial.kratio_from_reading(t1["stiffness_ratio"], reading)
+    kratio = contact.kratio(t1["stiffness_ratio"], reading)
     fixed = {"kratio": kratio, "void_ratio": float(cal["void_ratio"])}
     bounds = cal["bounds"]
     start = {

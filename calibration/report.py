@@ -18,11 +18,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from burrow import triaxial  # noqa: E402
 from burrow.liggghts import atomic_write_text  # noqa: E402
 
 from . import fit as cfit  # noqa: E402
 from . import misfit as mf  # noqa: E402
-from . import triaxial  # noqa: E402
 
 
 def _curves(params: Mapping, targets, preset, seeds, cache_root):

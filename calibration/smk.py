@@ -10,7 +10,7 @@ import json
 from burrow.liggghts import atomic_write_text
 from calibration import fit as cal_fit
 from calibration import report as cal_report
-from calibration import triaxial as cal_triaxial
+from burrow import triaxial as cal_triaxial
 
 
 def calibration_fit(smk, cfg):

@@ -25,7 +25,7 @@ from typing import Callable
 
 import numpy as np
 
-#: the model's parameter names (calibration.triaxial.simulate)
+#: the model's parameter names (burrow.triaxial.simulate)
 MODEL_KEYS = ("effective_modulus_Pa", "kratio", "friction_deg", "rolling_friction",
               "cohesion_energy_density_J_m3", "normal_damping_ratio", "shear_damping_ratio",
               "local_damping", "void_ratio")

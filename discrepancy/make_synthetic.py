@@ -1,6 +1,6 @@
 """Synthetic "measured" data with a hidden effect, for testing the workflow.
 
-Each case is made by the DEM model itself (calibration.triaxial.simulate, the
+Each case is made by the DEM model itself (burrow.triaxial.simulate, the
 same preset and cache as the workflow) with one effect switched on, or none
 (the null case), at a few confining stresses; then white measurement noise is
 added (deterministic generator seeds) and the result is written as a tidy CSV,

@@ -10,7 +10,7 @@ once by :func:`run_all`):
    curves added to the baseline's at every E*; ``factorial``: at every E*
    level), and the baseline at a few extra seeds (the DEM's own seed-to-seed
    spread). Every run is cached on disk by its
-   parameters (calibration.triaxial), so datasets at the same confining
+   parameters (burrow.triaxial), so datasets at the same confining
    stresses share the runs.
 2. :func:`fit` -- per candidate, a surrogate through its design
    (discrepancy.surrogate) is fitted to the measured curves over (E*, theta);
@@ -55,7 +55,7 @@ class DemModel:
 
     def __init__(self, preset="quick", cache_root=None, simulate=None):
         if simulate is None:
-            from calibration.triaxial import simulate  # the real model; imported late (engine needed)
+            from burrow.triaxial import simulate  # the real model; imported late (engine needed)
         self.simulate = simulate
         self.preset = preset
         self.cache_root = cache_root

@@ -17,10 +17,9 @@ Geometry (z up, chamber axis = z axis, bottom at z = 0):
   expected bed height + headroom (headroom defaults to the longest penetrator +
   d_max), so that a penetrator with its tip at the surface fits under the lid.
 
-Timestep: dt = contact.timestep_fraction x sqrt(m_min / kn_max), m_min the mass of
-the smallest drawn particle (density x density_scaling) and kn_max = pi r_max E*
-the stiffest contact of the pfc/linear deformability law (a wall contact of the
-largest particle: rbar = L = r_max; particle pairs give at most pi r_max E*/2).
+Timestep: the contact law's rule (:func:`burrow.contact.timestep`): the smallest
+drawn particle (density x density_scaling) against its stiffest contact, a wall
+contact (kn = pi r_min E*, or ks where kn/ks < 1).
 """
 from __future__ import annotations
 
@@ -30,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from burrow import contact as contact_law
 from burrow import psd as psdmod
 from burrow.config import ConfigError
 
@@ -67,11 +67,9 @@ def penetrator_size(cfg: dict) -> tuple[float, float, str]:
 
 def contact_parameters(cfg: dict) -> dict:
     c = cfg["contact"]
-    ratio = float(c["stiffness_ratio"])
-    kratio = 1.0 / ratio if c.get("stiffness_ratio_reading", "ks_over_kn") == "ks_over_kn" else ratio
     return {
         "effective_modulus_Pa": float(c["effective_modulus_Pa"]),
-        "kratio_kn_over_ks": kratio,
+        "kratio_kn_over_ks": contact_law.kratio_of(c),
         "friction_deg": float(c["friction_deg"]),
         "friction": math.tan(math.radians(c["friction_deg"])),
         "wall_friction_deg": float(c["wall_friction_deg"]),
@@ -228,7 +226,6 @@ def make_plan(cfg: dict) -> Plan:
     vs = float(np.sum(np.pi / 6.0 * diam**3))
     geo = geometry(cfg, vs, float(diam.max()))
     R, a = geo["R"], geo["a"]
-    r_max = float(diam.max() / 2)
     # lattice sites: layer by layer, then a seeded random choice of N sites
     xy = geo["lattice_xy"]
     z = 0.5 * a + a * np.arange(geo["layers"])
@@ -245,9 +242,8 @@ def make_plan(cfg: dict) -> Plan:
     moved[out, :2] = sites[out, :2]
     sites = moved
     rho = contact["density_kg_m3"] * float(s["density_scaling"])
-    m_min = rho * math.pi / 6.0 * float(diam.min()) ** 3
-    kn_max = math.pi * r_max * contact["effective_modulus_Pa"]
-    dt = contact["timestep_fraction"] * math.sqrt(m_min / kn_max)
+    dt = contact_law.timestep(contact["timestep_fraction"], 0.5 * float(diam.min()), rho,
+                              contact["effective_modulus_Pa"], contact["kratio_kn_over_ks"])
     d50 = psdmod.d50(p) * 1e-3
     warn = []
     D = geo["D"]

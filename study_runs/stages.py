@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from burrow import REPO
+from burrow import contact
 from burrow import liggghts
 from burrow.config import ConfigError
 
@@ -45,19 +46,13 @@ def deck_path(stage: str) -> Path:
     return DECK_DIR / f"in.{stage}.liggghts"
 
 
-def kratio(contact: dict) -> float:
-    """PFC kratio = kn/ks from the configured stiffness ratio and its reading."""
-    r = float(contact["stiffness_ratio"])
-    return 1.0 / r if contact["stiffness_ratio_reading"] == "ks_over_kn" else r
-
-
 def rolling_model(report: dict) -> str:
     """The rolling resistance model the bed was made with (its pair_style), so the
     study runs use the same contact law; rrlinear (PFC's) when the report has none."""
     toks = str(report.get("pair_style", "")).split()
     if "rolling_friction" in toks and toks.index("rolling_friction") + 1 < len(toks):
         return toks[toks.index("rolling_friction") + 1]
-    return "rrlinear"
+    return contact.ROLLING_MODEL
 
 
 def bed_density(cfg: dict, report: dict) -> float:
@@ -68,16 +63,12 @@ def bed_density(cfg: dict, report: dict) -> float:
 
 
 def timestep(cfg: dict, report: dict) -> float:
-    """contact.timestep_fraction x sqrt(m_min / kn_max): kn_max = the stiffest
-    contact (the largest particle on a wall: kn = pi R E*), m_min = the smallest
-    particle's mass at the study's density (bed density x study.mass_scaling),
-    the sample's own rule."""
+    """The contact law's timestep rule (burrow.contact.timestep) at the study's
+    density: the bed's density x study.mass_scaling."""
     c = cfg["contact"]
     rho = bed_density(cfg, report) * float(cfg["study"]["mass_scaling"])
-    r_min, r_max = float(report["r_min_m"]), float(report["r_max_m"])
-    m_min = 4.0 / 3.0 * math.pi * r_min ** 3 * rho
-    kn_max = math.pi * r_max * float(c["effective_modulus_Pa"])
-    return float(c["timestep_fraction"]) * math.sqrt(m_min / kn_max)
+    return contact.timestep(c["timestep_fraction"], float(report["r_min_m"]), rho,
+                            float(c["effective_modulus_Pa"]), contact.kratio_of(c))
 
 
 def _whole(x: float, unit: float, what: str, setting: str) -> int:
@@ -176,7 +167,7 @@ def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
         "dt": dt, "gravity": float(report.get("gravity_m_s2", 9.81)) / mass_scale,
         # particle density of the study (0 = as in the restart): applied once, from the bed
         "rho_study": bed_density(cfg, report) * mass_scale if mass_scale != 1 else 0,
-        "emod": float(c["effective_modulus_Pa"]), "kratio": kratio(c),
+        "emod": float(c["effective_modulus_Pa"]), "kratio": contact.kratio_of(c),
         "mu_pp": math.tan(math.radians(float(c["friction_deg"]))),
         "mu_pw": math.tan(math.radians(float(c["wall_friction_deg"]))),
         "mu_r": float(c["rolling_friction"]),

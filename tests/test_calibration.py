@@ -14,9 +14,10 @@ import pytest
 
 from burrow import REPO, SHARED
 from burrow import measured as burrow_measured
+from burrow import triaxial
 from calibration import fit as cfit
 from calibration import misfit as mf
-from calibration import optimise, triaxial
+from calibration import optimise
 
 ENGINE = REPO / "results" / "engine" / "liggghts"
 META = SHARED / "data" / "ottawa_f65_leap2015" / "tests_meta.csv"

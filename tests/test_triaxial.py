@@ -1,4 +1,4 @@
-"""The drained triaxial test (calibration/triaxial.py + liggghts_inputs/in.triaxial.liggghts).
+"""The drained triaxial test (burrow/triaxial/ + liggghts_inputs/in.triaxial.liggghts).
 
 One real run (quick preset: 400 particles, 20 % axial strain, about 15-20 s on
 one core) is shared by the tests through a session fixture; bad input is
@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from burrow import REPO
-from calibration import triaxial
+from burrow import triaxial
 
 ENGINE = REPO / "results" / "engine" / "liggghts"
 

@@ -1,0 +1,78 @@
+"""The triaxial cache: one folder per run, keyed by everything that decides its
+result, filled atomically (a run is done in a temporary folder and renamed into
+place, so concurrent callers never see or corrupt a partial run)."""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+from burrow import contact
+
+from .settings import DECK
+
+#: Bump when the run or post-processing logic changes (the deck and the
+#: engine are hashed by content).
+CACHE_VERSION = 2
+
+_HASHES: dict[tuple, str] = {}
+
+
+def _file_hash(path: Path) -> str:
+    st = path.stat()
+    k = (str(path), st.st_mtime_ns, st.st_size)
+    if k not in _HASHES:
+        h = hashlib.sha256()
+        with open(path, "rb") as f:
+            for chunk in iter(lambda: f.read(1 << 20), b""):
+                h.update(chunk)
+        _HASHES[k] = h.hexdigest()
+    return _HASHES[k]
+
+
+def run_key(params: dict, sigma3_kPa: float, preset: dict, seed: int, binary: Path, cfg: dict) -> str:
+    blob = {
+        "params": params,
+        "sigma3_kPa": float(f"{float(sigma3_kPa):.10g}"),
+        "preset": {k: v for k, v in preset.items() if k not in ("name", "seeds", "optimiser_evaluations",
+                                                                  "optimiser_batch")},
+        "seed": int(seed),
+        "density": cfg["contact"]["density_kg_m3"],
+        "timestep_fraction": cfg["contact"]["timestep_fraction"],
+        "rolling": contact.rolling_model(cfg["contact"]),
+        "deck": _file_hash(DECK),
+        "engine": _file_hash(binary),
+        "code": CACHE_VERSION,
+    }
+    return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()[:20]
+
+
+def fill(root: Path, key: str, run_into: Callable[[Path], object]) -> Path:
+    """The cached run folder ``root/key``, made by ``run_into(tmp)`` unless it holds a curve.
+
+    A failed run's folder is kept as ``root/.failed-<key>`` for inspection."""
+    final = root / key
+    if (final / "curve.csv").exists():
+        return final
+    root.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{key}-", dir=root))
+    try:
+        run_into(tmp)
+        try:
+            os.rename(tmp, final)
+        except OSError:
+            # someone else finished the same run first: theirs is as good
+            if not (final / "curve.csv").exists():
+                raise
+            shutil.rmtree(tmp, ignore_errors=True)
+    except BaseException:
+        failed = root / f".failed-{key}"
+        shutil.rmtree(failed, ignore_errors=True)
+        if tmp.exists():
+            os.rename(tmp, failed)  # keep the logs of a failed run for inspection
+        raise
+    return final
