@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import json
 import os
+import re
 
 import numpy as np
 import pytest
 
 from burrow import REPO
-from burrow import triaxial
+from burrow import contact, triaxial
 
 ENGINE = REPO / "results" / "engine" / "liggghts"
 
@@ -76,6 +77,26 @@ def test_inertial_number_definition():
     rate, i = triaxial.strain_rate(pre, 200.0, 2.0e-4, 2650.0)
     assert i == pre["inertial_number"]
     assert rate * 2.0e-4 * np.sqrt(2650.0 / 2.0e5) == pytest.approx(i, rel=1e-12)
+
+
+def test_deck_takes_the_contact_law_timestep_and_rolling_model():
+    """One timestep rule everywhere: the deck gets dt from burrow.contact, it has no rule of its own."""
+    cfg = triaxial.load_cfg()
+    pre = triaxial.resolve_preset("quick", cfg)
+    params = triaxial.normalise_params({"kratio": 0.5}, cfg)  # ks > kn: ks is the stiffer spring
+    spec = triaxial.sample_specimen(pre, params["void_ratio"], 1)
+    v, _, _ = triaxial.deck_variables(params, 100.0, pre, spec, cfg)
+    rho = float(cfg["contact"]["density_kg_m3"])
+    r_min = 0.5 * float(spec["d"].min())
+    k = np.pi * r_min * params["effective_modulus_Pa"] / 0.5
+    m = rho * 4 / 3 * np.pi * r_min ** 3
+    assert v["dt"] == pytest.approx(cfg["contact"]["timestep_fraction"] * np.sqrt(m / k), rel=1e-12)
+    assert v["dt"] == contact.timestep(cfg["contact"]["timestep_fraction"], r_min, rho,
+                                       params["effective_modulus_Pa"], 0.5)
+    assert v["rolling"] == "rrlinear"
+    deck = triaxial.DECK.read_text()
+    assert re.search(r"^variable dt +index", deck, re.M) and "sqrt(${mmin}" not in deck
+    assert "rolling_friction rrlinear" not in deck  # the model is the ${rolling} variable
 
 
 # ------------------------------------------------------------- the real run

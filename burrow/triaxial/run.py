@@ -108,7 +108,8 @@ def _log_value(text: str, tag: str) -> str | None:
 
 
 def run_into(rundir: Path, params: dict, sigma3_kPa: float, preset: dict, seed: int,
-              binary: Path, cfg: dict) -> dict:
+             binary: Path, cfg: dict, deck: Path = DECK) -> dict:
+    """One test in ``rundir`` (not cached: :func:`simulate` caches); ``deck`` for a variant."""
     t0 = time.time()
     spec = sample_specimen(preset, params["void_ratio"], seed)
     rho = float(cfg["contact"]["density_kg_m3"])
@@ -117,7 +118,7 @@ def run_into(rundir: Path, params: dict, sigma3_kPa: float, preset: dict, seed: 
     write_plates(rundir, spec["w"], spec["h"], oversize)
     variables, inertial, rate = deck_variables(params, sigma3_kPa, preset, spec, cfg)
     variables["seed"] = int(seed)
-    log = liggghts.run(DECK, rundir, variables, binary=binary, ranks=1, echo=False)
+    log = liggghts.run(deck, rundir, variables, binary=binary, ranks=1, echo=False)
     curve, raw, state = postprocess(rundir, preset)
     screen = (rundir / "screen.log").read_text()
     consol = _log_value(screen, "CONSOLIDATION END") or ""
@@ -135,7 +136,7 @@ def run_into(rundir: Path, params: dict, sigma3_kPa: float, preset: dict, seed: 
         "strain_rate_per_s": rate, "inertial_number": inertial,
         "timestep_s": float(variables["dt"]),
         "wall_time_s": time.time() - t0,
-        "engine": str(binary), "deck": str(DECK.relative_to(REPO)),
+        "engine": str(binary), "deck": str(deck.relative_to(REPO)) if deck.is_relative_to(REPO) else str(deck),
         **state,
     }
     raw.to_csv(rundir / "shear_raw.csv", index=False)

@@ -33,7 +33,7 @@ properties:
     type: object
     default: {}
     additionalProperties: false
-    description: PFC linear contact law with rolling resistance (model pfc/linear + rolling_friction epsd2).
+    description: PFC linear contact law with PFC's rolling resistance (model pfc/linear + rolling_friction rrlinear; equations in custom_models/README.md, numbers in burrow/contact.py).
     properties:
       effective_modulus_Pa:
         type: number
@@ -71,7 +71,7 @@ properties:
         minimum: 0
         maximum: 10
         default: 0.7
-        description: Rolling resistance coefficient mu_r (moment cap mu_r Rbar |Fn|); paper 0.7.
+        description: Rolling resistance coefficient mu_r (moment cap mu_r Rbar kn delta, the linear normal force); paper 0.7.
       normal_damping_ratio:
         type: number
         minimum: 0
@@ -95,4 +95,4 @@ properties:
         exclusiveMinimum: 0
         maximum: 0.5
         default: 0.2
-        description: Timestep as a fraction of the critical step sqrt(m_min / kn_max) of the smallest particle.
+        description: "Timestep as a fraction of sqrt(m_min / k): the lightest grain against its stiffest contact, k = max(kn, ks) of its wall contact (kn = pi r_min E*), at the density the engine integrates with (burrow.contact.timestep)."

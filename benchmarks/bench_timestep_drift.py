@@ -1,0 +1,186 @@
+"""Energy drift of the timestep rule (issue 11 lever 1, issue 13 defect 3) on a small settled bed.
+
+The rule (burrow.contact.timestep): dt = timestep_fraction x sqrt(m_min / k),
+k = max(kn, ks) of the smallest grain's wall contact (kn = pi r_min E*).
+
+A bed of a few hundred grains of the paper's grading (Ottawa F65 x 25, fines
+truncated) is settled under gravity in a box with local damping, then made
+conservative (no friction, no rolling resistance, no damping: pfc/linear is then
+a set of linear springs), agitated with random velocities and run for a number
+of steps with velocity Verlet. The total energy
+
+    E = kinetic + rotational + m g z + sum over contacts of kn delta^2 / 2
+
+must stay put; its drift over the run, relative to the agitation energy, is what
+the timestep costs. Printed for the rule at the configured fraction, for the old
+rule (kn of the largest grain's wall contact paired with m_min, about
+sqrt(r_max/r_min) shorter) and for larger fractions.
+
+    python benchmarks/bench_timestep_drift.py [--particles 400] [--steps 20000]
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+import burrow  # noqa: F401  (sets the isolated MPI singleton)
+from burrow import REPO, contact
+from burrow import config as burrow_config
+from burrow import psd as burrow_psd
+
+ENGINE = REPO / "results" / "engine" / "liggghts"
+
+DECK = """\
+atom_style      granular
+atom_modify     map array
+boundary        f f f
+newton          off
+communicate     single vel yes
+units           si
+region          box block {lo} {hi} {lo} {hi} 0 {top} units box
+create_box      2 box
+neighbor        {skin} bin
+neigh_modify    delay 0
+fix m1 all property/global effectiveModulus peratomtypepair 2 {E} {E} {E} {E}
+fix m2 all property/global stiffnessRatio peratomtypepair 2 {kratio} {kratio} {kratio} {kratio}
+fix m3 all property/global coefficientFriction peratomtypepair 2 {mu} {mu} {mu} {mu}
+pair_style      gran model pfc/linear tangential history
+pair_coeff      * *
+timestep        {dt}
+fix wz  all wall/gran model pfc/linear tangential history primitive type 2 zplane 0.0
+fix wx0 all wall/gran model pfc/linear tangential history primitive type 2 xplane {lo}
+fix wx1 all wall/gran model pfc/linear tangential history primitive type 2 xplane {hi}
+fix wy0 all wall/gran model pfc/linear tangential history primitive type 2 yplane {lo}
+fix wy1 all wall/gran model pfc/linear tangential history primitive type 2 yplane {hi}
+include         atoms.in
+fix integr all nve/sphere
+fix grav all gravity 9.81 vector 0 0 -1
+fix damp all damping/local 0.7
+run             {settle}
+# conservative from here: no friction, no damping; agitate
+unfix           damp
+fix m3 all property/global coefficientFriction peratomtypepair 2 0 0 0 0
+velocity        all create {temp} 4928 mom yes dist gaussian
+compute         pl all pair/gran/local delta force_normal
+compute         erot all erotate/sphere
+variable        pe atom mass*9.81*z
+compute         pe all reduce sum v_pe
+thermo_style    custom step ke c_erot c_pe
+thermo_modify   format float %.15g
+thermo          {every}
+dump            p all local {every} pair_*.dump c_pl[1] c_pl[2] c_pl[3] c_pl[4]
+dump_modify     p format "%.15g %.15g %.15g %.15g"
+dump            a all custom {every} atoms_*.dump id x y z radius
+dump_modify     a format "%d %.15g %.15g %.15g %.15g"
+run             {steps}
+"""
+
+
+def _frame(path: Path, item: str) -> np.ndarray:
+    text = path.read_text().split(item)[-1].strip().splitlines()[1:]
+    return np.array([l.split() for l in text], dtype=float).reshape(len(text), -1)
+
+
+def pair_spring_energy(path: Path) -> float:
+    """sum of Fn delta / 2 over the frame's pair contacts (linear springs: kn delta^2 / 2)."""
+    a = _frame(path, "ITEM: ENTRIES")
+    return float(0.5 * np.sum(a[:, 0] * np.linalg.norm(a[:, 1:4], axis=1))) if len(a) else 0.0
+
+
+def wall_spring_energy(path: Path, half_width: float, e_star: float) -> float:
+    """kn delta^2 / 2 of the wall contacts (floor z = 0, four side planes), kn = pi r E*."""
+    a = _frame(path, "ITEM: ATOMS")
+    x, y, z, r = a[:, 1], a[:, 2], a[:, 3], a[:, 4]
+    e = 0.0
+    for gap in (z, half_width - x, x + half_width, half_width - y, y + half_width):
+        delta = np.clip(r - gap, 0.0, None)
+        e += float(np.sum(0.5 * contact.kn_wall(1.0, e_star) * r * delta ** 2))
+    return e
+
+
+def bed(n: int, seed: int):
+    """Diameters of the paper's grading and simple-cubic sites in a square box."""
+    rng = np.random.default_rng(seed)
+    d = burrow_psd.sample_diameters(burrow_psd.scaled(25, 0.15), n, rng)
+    a = 1.05 * d.max()
+    side = math.ceil((n / 6) ** (1 / 3) * 1.5)  # a column of about 3 x side layers
+    width = side * a
+    sites = [((i + 0.5) * a - width / 2, (j + 0.5) * a - width / 2, (k + 0.5) * a)
+             for k in range(10 * side) for j in range(side) for i in range(side)][:n]
+    return d, np.array(sites), width, (len(sites) // side ** 2 + 2) * a
+
+
+def run(dt: float, d, sites, width, top, kratio, e_star, rho, steps, settle, every, workdir: Path) -> dict:
+    workdir.mkdir(parents=True, exist_ok=True)
+    lines = []
+    for i, (x, p) in enumerate(zip(d, sites), start=1):
+        lines.append(f"create_atoms 1 single {p[0]!r} {p[1]!r} {p[2]!r} units box")
+        lines.append(f"set atom {i} diameter {x!r} density {rho!r}")
+    (workdir / "atoms.in").write_text("\n".join(lines) + "\n")
+    m_mean = rho * math.pi / 6 * float(np.mean(d ** 3))
+    v_agit = 0.05  # m/s rms per component: a strong shake of a settled bed
+    temp = m_mean * v_agit ** 2 / 1.380649e-23
+    deck = DECK.format(lo=-width / 2, hi=width / 2, top=top, skin=0.2 * d.min(), E=e_star, kratio=kratio, mu=0.5,
+                       dt=dt, settle=settle, temp=temp, every=every, steps=steps)
+    (workdir / "in.drift").write_text(deck)
+    p = subprocess.run([str(ENGINE), "-in", "in.drift", "-log", "log.drift"], cwd=workdir, capture_output=True,
+                       text=True, errors="replace")
+    if p.returncode != 0 or "ERROR" in p.stdout:
+        raise RuntimeError(p.stdout[-3000:] + p.stderr[-2000:])
+    # thermo rows of the conservative run: step ke erot pe
+    rows = []
+    for line in p.stdout.splitlines():
+        t = line.split()
+        if len(t) == 4 and t[0].isdigit():
+            try:
+                rows.append([float(x) for x in t])
+            except ValueError:
+                pass
+    rows = np.array(rows)
+    rows = rows[rows[:, 0] >= settle]
+    el = np.array([pair_spring_energy(workdir / f"pair_{int(s)}.dump")
+                   + wall_spring_energy(workdir / f"atoms_{int(s)}.dump", width / 2, e_star) for s in rows[:, 0]])
+    total = rows[:, 1] + rows[:, 2] + rows[:, 3] + el
+    agit = rows[0, 1]
+    return {"dt": dt, "drift_rel_agitation": (total[-1] - total[0]) / agit,
+            "max_dev_rel_agitation": float(np.max(np.abs(total - total[0])) / agit),
+            "ke0": agit}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--particles", type=int, default=400)
+    ap.add_argument("--steps", type=int, default=20000)
+    ap.add_argument("--settle-time", type=float, default=0.25, help="settling time (s) under local damping")
+    ap.add_argument("--every", type=int, default=1000)
+    args = ap.parse_args()
+    cfg = burrow_config.load()
+    c = cfg["contact"]
+    e_star, rho, frac = float(c["effective_modulus_Pa"]), float(c["density_kg_m3"]), float(c["timestep_fraction"])
+    kratio = contact.kratio_of(c)
+    d, sites, width, top = bed(args.particles, 1)
+    r_min, r_max = 0.5 * float(d.min()), 0.5 * float(d.max())
+    m_min = contact.sphere_mass(r_min, rho)
+    cases = [
+        (f"rule, fraction {frac:g}", contact.timestep(frac, r_min, rho, e_star, kratio)),
+        (f"old rule (kn(r_max), m_min), fraction {frac:g}", frac * math.sqrt(m_min / contact.kn_wall(r_max, e_star))),
+        ("rule, fraction 0.5", contact.timestep(0.5, r_min, rho, e_star, kratio)),
+    ]
+    print(f"{args.particles} grains, d = {2e3 * r_min:.3g}..{2e3 * r_max:.3g} mm, kratio = {kratio:g}, "
+          f"{args.steps} conservative steps after {args.settle_time:g} s of settling")
+    with tempfile.TemporaryDirectory(prefix="drift-") as tmp:
+        for i, (name, dt) in enumerate(cases):
+            settle = int(round(args.settle_time / dt / args.every)) * args.every
+            res = run(dt, d, sites, width, top * 3, kratio, e_star, rho, args.steps, settle, args.every,
+                      Path(tmp) / str(i))
+            print(f"{name:45s} dt = {dt:.4g} s: energy drift {100 * res['drift_rel_agitation']:+.3g} % "
+                  f"of the agitation energy (max deviation {100 * res['max_dev_rel_agitation']:.3g} %)")
+
+
+if __name__ == "__main__":
+    main()
