@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import subprocess
 import tempfile
 from pathlib import Path
@@ -61,16 +62,16 @@ include         atoms.in
 fix integr all nve/sphere
 fix grav all gravity 9.81 vector 0 0 -1
 fix damp all damping/local 0.7
+compute         pl all pair/gran/local delta force_normal
 run             {settle}
 # conservative from here: no friction, no damping; agitate
 unfix           damp
 fix m3 all property/global coefficientFriction peratomtypepair 2 0 0 0 0
-velocity        all create {temp} 4928 mom yes dist gaussian
-compute         pl all pair/gran/local delta force_normal
+include         agitate.in
 compute         erot all erotate/sphere
 variable        pe atom mass*9.81*z
 compute         pe all reduce sum v_pe
-thermo_style    custom step ke c_erot c_pe
+thermo_style    custom step ke c_erot c_pe   # screen header: Step KinEng erot pe
 thermo_modify   format float %.15g
 thermo          {every}
 dump            p all local {every} pair_*.dump c_pl[1] c_pl[2] c_pl[3] c_pl[4]
@@ -83,13 +84,15 @@ run             {steps}
 
 def _frame(path: Path, item: str) -> np.ndarray:
     text = path.read_text().split(item)[-1].strip().splitlines()[1:]
-    return np.array([l.split() for l in text], dtype=float).reshape(len(text), -1)
+    rows = [l.split() for l in text if l.strip()]
+    return np.array(rows, dtype=float) if rows else np.zeros((0, 5))
 
 
 def pair_spring_energy(path: Path) -> float:
     """sum of Fn delta / 2 over the frame's pair contacts (linear springs: kn delta^2 / 2)."""
     a = _frame(path, "ITEM: ENTRIES")
-    return float(0.5 * np.sum(a[:, 0] * np.linalg.norm(a[:, 1:4], axis=1))) if len(a) else 0.0
+    # columns in LIGGGHTS' fixed order: force_normal (3), then delta
+    return float(0.5 * np.sum(np.linalg.norm(a[:, 0:3], axis=1) * a[:, 3])) if len(a) else 0.0
 
 
 def wall_spring_energy(path: Path, half_width: float, e_star: float) -> float:
@@ -115,26 +118,27 @@ def bed(n: int, seed: int):
     return d, np.array(sites), width, (len(sites) // side ** 2 + 2) * a
 
 
-def run(dt: float, d, sites, width, top, kratio, e_star, rho, steps, settle, every, workdir: Path) -> dict:
+def run(dt: float, d, sites, width, top, kratio, e_star, rho, steps, settle, every, workdir: Path,
+        engine: Path = ENGINE) -> dict:
     workdir.mkdir(parents=True, exist_ok=True)
     lines = []
     for i, (x, p) in enumerate(zip(d, sites), start=1):
-        lines.append(f"create_atoms 1 single {p[0]!r} {p[1]!r} {p[2]!r} units box")
-        lines.append(f"set atom {i} diameter {x!r} density {rho!r}")
+        lines.append(f"create_atoms 1 single {p[0]:.15g} {p[1]:.15g} {p[2]:.15g} units box")
+        lines.append(f"set atom {i} diameter {x:.15g} density {rho:.15g}")
     (workdir / "atoms.in").write_text("\n".join(lines) + "\n")
-    m_mean = rho * math.pi / 6 * float(np.mean(d ** 3))
-    v_agit = 0.05  # m/s rms per component: a strong shake of a settled bed
-    temp = m_mean * v_agit ** 2 / 1.380649e-23
+    v = np.random.default_rng(7).normal(0.0, 0.05, (len(d), 3))  # m/s: a strong shake of a settled bed
+    (workdir / "agitate.in").write_text("".join(
+        f"set atom {i} vx {a:.15g} vy {b:.15g} vz {c:.15g}\n" for i, (a, b, c) in enumerate(v, start=1)))
     deck = DECK.format(lo=-width / 2, hi=width / 2, top=top, skin=0.2 * d.min(), E=e_star, kratio=kratio, mu=0.5,
-                       dt=dt, settle=settle, temp=temp, every=every, steps=steps)
+                       dt=dt, settle=settle, every=every, steps=steps)
     (workdir / "in.drift").write_text(deck)
-    p = subprocess.run([str(ENGINE), "-in", "in.drift", "-log", "log.drift"], cwd=workdir, capture_output=True,
+    p = subprocess.run([str(engine), "-in", "in.drift", "-log", "log.drift"], cwd=workdir, capture_output=True,
                        text=True, errors="replace")
     if p.returncode != 0 or "ERROR" in p.stdout:
         raise RuntimeError(p.stdout[-3000:] + p.stderr[-2000:])
-    # thermo rows of the conservative run: step ke erot pe
+    # thermo rows of the conservative run (after its header): step ke erot pe
     rows = []
-    for line in p.stdout.splitlines():
+    for line in re.split(r"Step\s+KinEng\s+erot\s+pe", p.stdout)[-1].splitlines():
         t = line.split()
         if len(t) == 4 and t[0].isdigit():
             try:
@@ -158,6 +162,7 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=20000)
     ap.add_argument("--settle-time", type=float, default=0.25, help="settling time (s) under local damping")
     ap.add_argument("--every", type=int, default=1000)
+    ap.add_argument("--engine", type=Path, default=ENGINE)
     args = ap.parse_args()
     cfg = burrow_config.load()
     c = cfg["contact"]
@@ -177,7 +182,7 @@ def main() -> None:
         for i, (name, dt) in enumerate(cases):
             settle = int(round(args.settle_time / dt / args.every)) * args.every
             res = run(dt, d, sites, width, top * 3, kratio, e_star, rho, args.steps, settle, args.every,
-                      Path(tmp) / str(i))
+                      Path(tmp) / str(i), args.engine)
             print(f"{name:45s} dt = {dt:.4g} s: energy drift {100 * res['drift_rel_agitation']:+.3g} % "
                   f"of the agitation energy (max deviation {100 * res['max_dev_rel_agitation']:.3g} %)")
 

@@ -6,7 +6,8 @@ compares what LIGGGHTS reports with the analytic result of the PFC linear law:
     kn = pi rbar^2 E* / L   (particle-particle rbar = min(R1,R2), L = R1+R2;
                               particle-wall rbar = L = R1)
     ks = kn / kratio,   kr = ks Rbar^2,   Rbar = R1 R2/(R1+R2) (wall: R1)
-    |Ft| <= mu |Fn|,    |Mr| <= mu_r Rbar |Fn|
+    |Ft| <= mu kn delta (0 while the net normal force is tensile),
+    |Mr| <= mu_r Rbar kn delta   (the linear force: a dashpot does not raise the caps)
 
 Tolerances: the contact forces are evaluated in double precision from the
 same formula, so 1e-6 relative leaves room only for the dump's printed digits
@@ -478,3 +479,144 @@ def test_bad_contact_properties_stop_with_a_message(tmp_path, prop, value, name)
         f"fix {prop} all property/global {name} peratomtypepair 2 {value} {value} {value} {value}\nrun 0\n")
     out = run_deck(tmp_path, body, x2="0.0039", d1="0.004", d2="0.004", expect_fail=True)
     assert f"{name} requires values between" in out
+
+
+# --- issue 13: the contact law exactly PFC's --------------------------------
+
+WALL_ROLLING = """\
+# no friction with the wall: the particle's torque is the rolling moment alone
+fix m3 all property/global coefficientFriction peratomtypepair 2 0 0 0 0
+{wall}
+create_atoms    1 single 0 0 {z} units box
+set             atom 1 diameter {d} density 2650
+velocity        all set 0 0 0 units box
+set             atom 1 omegax {w}
+dump            d all custom 100 atoms_*.dump id tqx tqy tqz
+dump_modify     d format "%d %.15g %.15g %.15g"
+run             300
+"""
+
+WALLS = {
+    "mesh": ("fix plate all mesh/surface file plate.stl type 2\n"
+             "fix walls all wall/gran model pfc/linear tangential history rolling_friction rrlinear "
+             "mesh n_meshes 1 meshes plate"),
+    "primitive": ("fix walls all wall/gran model pfc/linear tangential history rolling_friction rrlinear "
+                  "primitive type 2 zplane 0.0"),
+}
+
+
+@pytest.mark.parametrize("wall", sorted(WALLS))
+def test_wall_rolling_slope_is_ks_r2(tmp_path, wall):
+    """On a wall rrlinear turns the stored moment at kr = ks R^2 per radian of the particle's own spin.
+
+    LIGGGHTS' lever-scaled rate sidata.wr = (R - delta/2)/(R - delta) omega made it
+    2.6 % too stiff at delta/R = 0.05 (issue 13, defect 1)."""
+    r, w, dt = 0.002, 2.0, 1e-7
+    overlap = 0.05 * r
+    plane_stl(tmp_path / "plate.stl")
+    run_deck(tmp_path, WALL_ROLLING, wall=WALLS[wall], z=repr(r - overlap), d=repr(2 * r), w=w, dt=dt)
+    m = {}
+    for step in (100, 300):
+        d = read_local(tmp_path / f"atoms_{step}.dump")
+        m[step] = np.linalg.norm(d[0, 1:4])
+    slope = (m[300] - m[100]) / (200 * dt * w)
+    ks = kn_wall(r) / KRATIO
+    assert slope == pytest.approx(ks * r ** 2, rel=1e-9)
+
+
+DASHPOT_SLIDING = """\
+fix m5 all property/global normalDampingRatio peratomtypepair 2 0.5 0.5 0.5 0.5
+fix m6 all property/global shearDampingRatio peratomtypepair 2 0.5 0.5 0.5 0.5
+create_atoms    1 single 0 0 0 units box
+create_atoms    1 single {x2} 0 0 units box
+set             atom 1 diameter {d} density 2650
+set             atom 2 diameter {d} density 2650
+velocity        all set 0 0 0 units box
+# no integrator: the overlap stays, the normal velocity drives the dashpot and
+# the tangential one makes the contact slide within a few tens of steps
+set             atom 2 vx {vn} vy 10 vz 0
+# the forces the step applied (a compute's re-evaluation at output time, without
+# the shear increment, would see |Fs| = cap exactly and add the shear dashpot)
+dump            d all custom 200 atoms_*.dump id fx fy fz
+dump_modify     d format "%d %.15g %.15g %.15g"
+run             200
+"""
+
+
+def dashpot_sliding(tmp_path, vn):
+    """Two 2 mm spheres at delta/R = 0.01, sliding, the normal dashpot on (beta_n = 0.5).
+    Returns (net normal force along +x on particle 2, |Ft|, kn delta, gamma_n |vn|)."""
+    r = 0.002
+    overlap = 0.01 * r
+    run_deck(tmp_path, DASHPOT_SLIDING, x2=repr(2 * r - overlap), d=repr(2 * r), vn=vn,
+             model_opts="criticalDamping on")
+    d = read_local(tmp_path / "atoms_200.dump")
+    d = d[np.argsort(d[:, 0])]
+    kn = kn_pair(r, r)
+    meff = RHO * 4.0 / 3.0 * math.pi * r ** 3 / 2
+    gamma_n = 2 * 0.5 * math.sqrt(meff * kn)
+    # particle 2 sits at +x: fx > 0 is compression, fy is the tangential force
+    return d[1, 1], np.linalg.norm(d[1, 2:4]), kn * overlap, gamma_n * abs(vn)
+
+
+def test_coulomb_cap_is_the_linear_force_with_the_dashpot_on(tmp_path):
+    """Approaching, the dashpot adds compression; the cap stays mu kn delta (PFC), not mu (kn delta + gamma_n |vn|)."""
+    fn, ft, fn_linear, f_dashpot = dashpot_sliding(tmp_path, vn=-0.5)
+    assert fn == pytest.approx(fn_linear + f_dashpot, rel=1e-9)  # the dashpot is on and pushes
+    assert f_dashpot > 0.1 * fn_linear
+    assert ft == pytest.approx(MU * fn_linear, rel=1e-9)
+
+
+def test_tensile_net_normal_force_gives_no_friction(tmp_path):
+    """Separating fast, the dashpot pulls more than the spring pushes: no friction (not mu |Fn|)."""
+    fn, ft, fn_linear, f_dashpot = dashpot_sliding(tmp_path, vn=5.0)
+    assert fn == pytest.approx(fn_linear - f_dashpot, rel=1e-9)
+    assert fn < 0  # net tensile
+    assert ft == 0.0
+
+
+SPIN = """\
+create_atoms    1 single 0 0 0 units box
+create_atoms    1 single {x2} 0 0 units box
+set             atom 1 diameter {d} density 2650
+set             atom 2 diameter {d} density 2650
+velocity        all set 0 0 0 units box
+# phase 1: store a shear displacement (along y) or a rolling moment (about z)
+{phase1}
+compute         pf all pair/gran/local id force_tangential
+dump            d all custom {n1} atoms_*.dump id tqx tqy tqz
+dump_modify     d format "%d %.15g %.15g %.15g"
+dump            p all local {n1} pair_*.dump c_pf[4] c_pf[5] c_pf[6]
+dump_modify     p format "%.15g %.15g %.15g"
+run             {n1}
+# phase 2: the pair spins rigidly about its normal (x): no relative motion at
+# the contact, so in PFC3D the stored quantities turn with the pair
+velocity        all set 0 0 0 units box
+set             atom 1 omegax {w} omegaz 0
+set             atom 2 omegax {w} omegaz 0
+run             {n2}
+"""
+
+
+@pytest.mark.parametrize("stored", ["shear", "moment"])
+@pytest.mark.parametrize("spin_rotation", [True, False])
+def test_stored_shear_and_moment_turn_with_the_pair_spin(tmp_path, stored, spin_rotation):
+    r, dt, w, n1, n2 = 0.002, 1e-7, 1000.0, 100, 5000
+    overlap = 0.01 * r
+    phase1 = {"shear": "set             atom 2 vy 0.01",
+              "moment": "set             atom 1 omegaz 2.0\nset             atom 2 omegaz -2.0"}[stored]
+    run_deck(tmp_path, SPIN, x2=repr(2 * r - overlap), d=repr(2 * r), w=w, n1=n1, n2=n2, phase1=phase1, dt=dt,
+             model_opts="" if spin_rotation else "spinRotation off")
+
+    def vector(step):
+        if stored == "shear":
+            return read_local(tmp_path / f"pair_{step}.dump")[0]
+        d = read_local(tmp_path / f"atoms_{step}.dump")
+        return d[np.argsort(d[:, 0])][0, 1:4]  # particle 1: its torque is the rolling moment
+
+    before, after = vector(n1), vector(n1 + n2)
+    assert abs(before[0]) < 1e-9 * np.linalg.norm(before) and np.linalg.norm(before) > 0
+    assert np.linalg.norm(after) == pytest.approx(np.linalg.norm(before), rel=1e-9)  # turned, not scaled
+    turned = (math.atan2(after[2], after[1]) - math.atan2(before[2], before[1]) + math.pi) % (2 * math.pi) - math.pi
+    expected = w * n2 * dt if spin_rotation else 0.0
+    assert abs(turned - expected) < 2 * w * dt

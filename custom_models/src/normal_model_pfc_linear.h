@@ -1,4 +1,33 @@
 /* ----------------------------------------------------------------------
+    burrow-dem: an addition to LIGGGHTS(R) 3.8.0, the DEM simulation engine
+    released by DCS Computing GmbH, Linz, Austria
+    (http://www.dcs-computing.com; LIGGGHTS(R) is part of CFDEM(R)project:
+    http://www.liggghts.com | http://www.cfdem.com).
+
+    This file is derived from LIGGGHTS, which is open-source, distributed
+    under the terms of the GNU Public License, version 2 or later, and is
+    distributed under the same terms: you can redistribute it and/or modify
+    it under the terms of the GNU General Public License as published by the
+    Free Software Foundation, either version 2 of the License, or (at your
+    option) any later version. It is distributed in the hope that it will be
+    useful, but WITHOUT ANY WARRANTY; without even the implied warranty of
+    MERCHANTABILITY or FITNESS FOR A PARTICULAR PURPOSE. You should have
+    received a copy of the GNU General Public License along with LIGGGHTS.
+    If not, see http://www.gnu.org/licenses . See also the top-level README
+    and LICENSE files of LIGGGHTS.
+
+    LIGGGHTS(R) and CFDEM(R) are registered trade marks of DCS Computing
+    GmbH, the producer of the LIGGGHTS(R) software and the CFDEM(R)coupling
+    software. See http://www.cfdem.com/terms-trademark-policy for details.
+
+-------------------------------------------------------------------------
+    Derived from: normal_model_hooke_stiffness.h (LIGGGHTS)
+    Copyright 2012-     DCS Computing GmbH, Linz
+    Copyright 2009-2012 JKU Linz
+    Modifications and new code: the burrow-dem authors
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
    burrow-dem: PFC-style linear contact with deformability stiffness.
 
    kn = pi * rbar^2 * E* / L
@@ -8,6 +37,8 @@
                               model through sidata.kt)
    Fn = kn * deltan  [ - gamma_n * vn  when criticalDamping on ]
    gamma_n = 2 beta_n sqrt(m_eff kn),  gamma_t = 2 beta_s sqrt(m_eff ks)
+   Friction cap (sidata.Fn, read by the tangential and rolling models):
+        Fn_cap = kn * deltan  if Fn >= 0,  0 if Fn < 0 (dashpot pulling)
 
    Properties (fix property/global ... peratomtypepair):
      effectiveModulus   E*     (pressure units, > 0)
@@ -114,11 +145,17 @@ namespace ContactModels
         gammat = 2. * beta_s[itype][jtype] * sqrt(meff * kt);
       }
 
-      double Fn = kn * sidata.deltan - gamman * sidata.vn;
+      const double Fn_linear = kn * sidata.deltan;
+      double Fn = Fn_linear - gamman * sidata.vn;
+      // the normal force the tangential and rolling caps see (sidata.Fn is
+      // read only by them): PFC caps on the linear force, so the dashpot does
+      // not raise the cap; a contact pulled apart by its dashpot (net tensile)
+      // carries no friction
+      const double Fn_cap = (Fn >= 0.0) ? Fn_linear : 0.0;
       if (limitForce && Fn < 0.0)
         Fn = 0.0;
 
-      sidata.Fn = Fn;
+      sidata.Fn = Fn_cap;
       sidata.kn = kn;
       sidata.kt = kt;
       sidata.gamman = gamman;

@@ -1,20 +1,56 @@
 /* ----------------------------------------------------------------------
+    burrow-dem: an addition to LIGGGHTS(R) 3.8.0, the DEM simulation engine
+    released by DCS Computing GmbH, Linz, Austria
+    (http://www.dcs-computing.com; LIGGGHTS(R) is part of CFDEM(R)project:
+    http://www.liggghts.com | http://www.cfdem.com).
+
+    This file is derived from LIGGGHTS, which is open-source, distributed
+    under the terms of the GNU Public License, version 2 or later, and is
+    distributed under the same terms: you can redistribute it and/or modify
+    it under the terms of the GNU General Public License as published by the
+    Free Software Foundation, either version 2 of the License, or (at your
+    option) any later version. It is distributed in the hope that it will be
+    useful, but WITHOUT ANY WARRANTY; without even the implied warranty of
+    MERCHANTABILITY or FITNESS FOR A PARTICULAR PURPOSE. You should have
+    received a copy of the GNU General Public License along with LIGGGHTS.
+    If not, see http://www.gnu.org/licenses . See also the top-level README
+    and LICENSE files of LIGGGHTS.
+
+    LIGGGHTS(R) and CFDEM(R) are registered trade marks of DCS Computing
+    GmbH, the producer of the LIGGGHTS(R) software and the CFDEM(R)coupling
+    software. See http://www.cfdem.com/terms-trademark-policy for details.
+
+-------------------------------------------------------------------------
+    Derived from: rolling_model_epsd2.h (LIGGGHTS)
+    Copyright 2012-     DCS Computing GmbH, Linz
+    Copyright 2009-2012 JKU Linz
+    Modifications and new code: the burrow-dem authors
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
    burrow-dem: PFC "rrlinear" rolling resistance.
 
-   Derived from LIGGGHTS' rolling_model_epsd2.h (GPL v2+, DCS Computing GmbH,
-   JKU Linz), with two changes that make it PFC's model:
+   LIGGGHTS' epsd2 with the changes that make it PFC's model:
    - the stored rolling moment is rotated into the current contact plane
      every step (its size kept), so no twisting moment builds up as the
      contact normal turns;
+   - then turned about the normal by the pair's mean spin (PFC3D), as is the
+     tangential model's stored shear displacement (spinRotation on|off);
+   - on walls the particle's own spin is the relative rotation (not
+     LIGGGHTS' lever-scaled sidata.wr);
    - the cap uses the linear normal force kn * delta_n (no dashpot part).
 
        kr = ks Rbar^2,   Rbar = R1 R2 / (R1 + R2)  (wall: R1)
-       M  <- proj(M) - kr * dtheta_b   (dtheta_b: relative rotation increment,
-                                         twisting part removed)
+       M  <- R_n(dphi) proj(M) - kr * dtheta_b   (dtheta_b: relative rotation
+                                 increment, twisting part removed;
+                                 dphi = 0.5 (w1 + w2).n dt, wall: 0.5 w1.n dt)
        |M| <= mu_r Rbar kn delta_n
 
    ks = sidata.kt comes from the normal model (pfc/linear: kn / kratio).
-   Property: coefficientRollingFriction (mu_r). Setting: torsionTorque (off).
+   Property: coefficientRollingFriction (mu_r). Settings: torsionTorque (off),
+   spinRotation (on). Requires tangential history (its shear displacement is
+   the three history values added just before this model's).
+   See custom_models/README.md for the equations.
 ------------------------------------------------------------------------- */
 
 #ifdef ROLLING_MODEL
@@ -43,17 +79,21 @@ namespace ContactModels
   {
   public:
     RollingModel(class LAMMPS * lmp, IContactHistorySetup * hsetup,class ContactModelBase * c) :
-        RollingModelBase(lmp, hsetup, c), coeffRollFrict(NULL)
+        RollingModelBase(lmp, hsetup, c), coeffRollFrict(NULL), torsion_torque(false), spin_rotation(true)
     {
       history_offset = hsetup->add_history_value("rr_momentx", "1");
       hsetup->add_history_value("rr_momenty", "1");
       hsetup->add_history_value("rr_momentz", "1");
-      
+      // tangential history's shear displacement (shearx..z) is the last
+      // history added before ours: the models are constructed in the order
+      // surface, normal, cohesion, tangential, rolling (contact_models.h)
+      shear_offset = history_offset - 3;
     }
 
     void registerSettings(Settings& settings)
     {
        settings.registerOnOff("torsionTorque", torsion_torque, false);
+       settings.registerOnOff("spinRotation", spin_rotation, true);
     }
 
     inline void postSettings(IContactHistorySetup * hsetup, ContactModelBase *cmb)
@@ -84,27 +124,31 @@ namespace ContactModels
         reff = sidata.reff;
 #endif
 
+      const double * const * const omega = atom->omega;
+      const double * const omega_i = omega[sidata.i];
+      // relative spin, and the contact frame's spin about the normal (the
+      // pair's mean spin; a wall does not spin)
+      double wr_roll[3];
+      double spin_n;
       if(sidata.is_wall) {
-        const double wr1 = sidata.wr1;
-        const double wr2 = sidata.wr2;
-        const double wr3 = sidata.wr3;
-
-        calcRollTorque(r_torque,sidata,reff,wr1,wr2,wr3);
-
+        // the particle's own spin: sidata.wr1..3 is LIGGGHTS' lever-scaled
+        // rate (R - delta/2)/(R - delta) * omega, too stiff by delta/(2(R-delta))
+        vectorCopy3D(omega_i,wr_roll);
+        spin_n = 0.5*vectorDot3D(omega_i,sidata.en);
       } else {
-        double wr_roll[3];
-
-        const int i = sidata.i;
-        const int j = sidata.j;
-
-        const double * const * const omega = atom->omega;
-
-        // relative rotational velocity
-        vectorSubtract3D(omega[i],omega[j],wr_roll);
-
-        calcRollTorque(r_torque,sidata,reff,wr_roll[0],wr_roll[1],wr_roll[2]);
-
+        const double * const omega_j = omega[sidata.j];
+        vectorSubtract3D(omega_i,omega_j,wr_roll);
+        spin_n = 0.5*(vectorDot3D(omega_i,sidata.en) + vectorDot3D(omega_j,sidata.en));
       }
+      const double dphi = spin_rotation ? spin_n*update->dt : 0.0;
+
+      calcRollTorque(r_torque,sidata,reff,wr_roll[0],wr_roll[1],wr_roll[2],dphi);
+
+      // PFC3D: the stored shear displacement turns with the contact frame too.
+      // The tangential model has used it this step; turning it now applies
+      // this step's spin before the next increment (first order in dt, as PFC).
+      if(spin_rotation && sidata.computeflag && sidata.shearupdate)
+        rotateAboutNormal(&sidata.contact_history[shear_offset], sidata.en, dphi);
 
       i_forces.delta_torque[0] -= r_torque[0];
       i_forces.delta_torque[1] -= r_torque[1];
@@ -129,9 +173,22 @@ namespace ContactModels
   private:
     double ** coeffRollFrict;
     int history_offset;
+    int shear_offset;
     bool torsion_torque;
+    bool spin_rotation;
 
-    inline void calcRollTorque(double (&r_torque)[3],const SurfacesIntersectData & sidata,double reff,double wr1,double wr2,double wr3) {
+    // v <- v turned by the angle phi about the unit vector n (Rodrigues)
+    static inline void rotateAboutNormal(double * const v, const double * const n, const double phi)
+    {
+      if (phi == 0.0) return;
+      const double c = cos(phi), s = sin(phi);
+      const double ndotv = n[0]*v[0] + n[1]*v[1] + n[2]*v[2];
+      const double nxv[3] = { n[1]*v[2] - n[2]*v[1], n[2]*v[0] - n[0]*v[2], n[0]*v[1] - n[1]*v[0] };
+      for (int k = 0; k < 3; k++)
+        v[k] = v[k]*c + nxv[k]*s + n[k]*ndotv*(1.0 - c);
+    }
+
+    inline void calcRollTorque(double (&r_torque)[3],const SurfacesIntersectData & sidata,double reff,double wr1,double wr2,double wr3,double dphi) {
 
       double wr_tot[3], dr_torque[3];
 
@@ -184,6 +241,8 @@ namespace ContactModels
         m_old[1] *= keep;
         m_old[2] *= keep;
       }
+      // PFC3D: then turn it with the contact frame's spin about the normal
+      rotateAboutNormal(m_old, sidata.en, dphi);
       r_torque[0] = m_old[0] + dr_torque[0];
       r_torque[1] = m_old[1] + dr_torque[1];
       r_torque[2] = m_old[2] + dr_torque[2];
