@@ -7,7 +7,7 @@ moment turned about the contact normal by the pair's mean spin) and with
 ratio q/p, the axial strain at the peak, the volumetric strain at the end and
 the maximum dilatancy rate -d eps_v / d eps_a of each, and their differences.
 
-    python benchmarks/bench_spin_rotation.py [--preset quick] [--sigma3 100] [--void-ratio 0.6]
+    python benchmarks/bench_spin_rotation.py [--preset quick] [--sigma3 100] [--void-ratio 0.6] [--growth-friction-deg 0]
 """
 from __future__ import annotations
 
@@ -20,6 +20,20 @@ import numpy as np
 import burrow  # noqa: F401  (sets the isolated MPI singleton)
 from burrow import liggghts, triaxial
 from burrow.triaxial.run import run_into
+
+
+def spin_off(text: str) -> str:
+    """The deck with rrlinear's spinRotation off (wall fixes take model settings after the mesh list)."""
+    out = []
+    for line in text.splitlines(keepends=True):
+        if "rolling_friction ${rolling}" in line:
+            line = line.replace("rolling_friction ${rolling}", "rolling_friction rrlinear")
+            if "wall/gran" in line:
+                line = line.replace('criticalDamping on"', 'criticalDamping on spinRotation off"')
+            else:
+                line = line.replace("rolling_friction rrlinear", "rolling_friction rrlinear spinRotation off")
+        out.append(line)
+    return "".join(out)
 
 
 def one(rundir: Path, deck: Path, params: dict, sigma3: float, preset: dict, cfg: dict) -> dict:
@@ -40,17 +54,19 @@ def main() -> None:
     ap.add_argument("--preset", default="quick")
     ap.add_argument("--sigma3", type=float, default=100.0)
     ap.add_argument("--void-ratio", type=float, default=0.60)
+    ap.add_argument("--growth-friction-deg", type=float, default=0.0,
+                    help="friction during the radius growth (0: the dense specimen of tests/test_triaxial.py)")
     args = ap.parse_args()
     cfg = triaxial.load_cfg()
     params = triaxial.normalise_params({"void_ratio": args.void_ratio}, cfg)
-    preset = triaxial.resolve_preset(args.preset, cfg)
+    preset = triaxial.resolve_preset({"base": args.preset, "growth_friction_deg": args.growth_friction_deg}, cfg)
     text = triaxial.DECK.read_text()
     assert "rolling_friction ${rolling}" in text
     res = {}
     with tempfile.TemporaryDirectory(prefix="spin-") as tmp:
         for spin in ("on", "off"):
             deck = Path(tmp) / f"in.triaxial_{spin}.liggghts"
-            deck.write_text(text.replace("rolling_friction ${rolling}", f"rolling_friction rrlinear spinRotation {spin}"))
+            deck.write_text(text if spin == "on" else spin_off(text))
             res[spin] = one(Path(tmp) / spin, deck, params, args.sigma3, preset, cfg)
     print(f"triaxial preset {args.preset}, sigma3 = {args.sigma3:g} kPa, e = {args.void_ratio:g}, seed 1")
     for key in ("peak_q_over_p", "strain_at_peak", "eps_v_end", "max_dilatancy", "wall_s"):
