@@ -620,3 +620,12 @@ def test_stored_shear_and_moment_turn_with_the_pair_spin(tmp_path, stored, spin_
     turned = (math.atan2(after[2], after[1]) - math.atan2(before[2], before[1]) + math.pi) % (2 * math.pi) - math.pi
     expected = w * n2 * dt if spin_rotation else 0.0
     assert abs(turned - expected) < 2 * w * dt
+
+
+def test_rrlinear_spin_rotation_needs_tangential_history(tmp_path):
+    """The shear displacement rrlinear turns is tangential history's: without it, a clear stop."""
+    body = ("pair_style gran model pfc/linear tangential no_history rolling_friction rrlinear\n"
+            "pair_coeff * *\ncreate_atoms 1 single 0 0 0 units box\n"
+            "set atom 1 diameter 0.004 density 2650\nrun 0\n")
+    out = run_deck(tmp_path, body, expect_fail=True)
+    assert "rrlinear with spinRotation on requires 'tangential history'" in out

@@ -100,6 +100,9 @@ namespace ContactModels
     {}
 
     void connectToProperties(PropertyRegistry & registry) {
+      // without tangential history there is no shear displacement before ours
+      if (spin_rotation && shear_offset < 0)
+        error->all(FLERR, "rolling_friction rrlinear with spinRotation on requires 'tangential history'");
       registry.registerProperty("coeffRollFrict", &MODEL_PARAMS::createCoeffRollFrict);
       registry.connect("coeffRollFrict", coeffRollFrict,"rolling_model rrlinear");
 
