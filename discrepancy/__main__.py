@@ -37,7 +37,7 @@ def _set_engine(text: str | None) -> None:
     """Run the triaxial model with the pipeline's engine settings (binary, MPI ranks)."""
     if text:
         from burrow import config
-        from calibration import triaxial
+        from burrow import triaxial
         triaxial.set_cfg(config.load(overrides={"engine": json.loads(text)}, checks=()))
 
 

@@ -157,16 +157,17 @@ def test_every_deck_is_an_input_of_some_rule(simulation_jobs):
 def test_discrepancy_and_calibration_runs_use_the_pipelines_engine_settings():
     from types import SimpleNamespace
 
+    from burrow import triaxial
+    from burrow.triaxial import settings as triaxial_settings
     from calibration import smk as cal_smk
-    from calibration import triaxial
     from discrepancy.__main__ import _set_engine
 
-    saved = triaxial._CFG
+    saved = triaxial_settings._CFG
     try:
         _set_engine(json.dumps({"binary": "/elsewhere/liggghts", "mpi_ranks": 3}))
         assert triaxial.load_cfg()["engine"] == {"binary": "/elsewhere/liggghts", "mpi_ranks": 3}
     finally:
-        triaxial._CFG = saved
+        triaxial_settings._CFG = saved
     # a calibration fit of 8 threads at 3 ranks a run: 2 runs at a time
     assert cal_smk._workers(SimpleNamespace(threads=8), {"engine": {"mpi_ranks": 3}}) == 2
     assert cal_smk._workers(SimpleNamespace(threads=2), {"engine": {"mpi_ranks": 3}}) == 1
