@@ -75,6 +75,7 @@ def contact_parameters(cfg: dict) -> dict:
         "wall_friction_deg": float(c["wall_friction_deg"]),
         "wall_friction": math.tan(math.radians(c["wall_friction_deg"])),
         "rolling_friction": float(c["rolling_friction"]),
+        "rolling_model": contact_law.rolling_model(c),
         "normal_damping_ratio": float(c.get("normal_damping_ratio", 0.0)),
         "shear_damping_ratio": float(c.get("shear_damping_ratio", 0.0)),
         "density_kg_m3": float(c["density_kg_m3"]),

@@ -87,13 +87,14 @@ def _loop_stats(log: Path) -> tuple[float, int, float]:
 def _common_vars(plan: Plan) -> dict:
     c = plan.contact
     return {
-        "R": float(plan.chamber_radius_m),
-        "H": float(plan.chamber_height_m),
+        "chamber_radius": float(plan.chamber_radius_m),
+        "chamber_lid": float(plan.chamber_height_m),
         "dt": float(plan.timestep_s),
         "skin": float(plan.skin_m),
-        "E": c["effective_modulus_Pa"],
+        "emod": c["effective_modulus_Pa"],
         "kratio": c["kratio_kn_over_ks"],
-        "mur": c["rolling_friction"],
+        "mu_r": c["rolling_friction"],
+        "rolling": c["rolling_model"],
     }
 
 
@@ -234,7 +235,7 @@ def deposit_variables(plan: Plan, mu_deg: float) -> dict:
     return _common_vars(plan) | {
         "mu_dep": math.tan(math.radians(mu_deg)),
         "alpha": alpha,
-        "g": float(g),
+        "gravity": float(g),
         "t_min": float(t_min),
         "t_max": t_max,
         "t_check": float(s["check_interval_s"]) * ts,
@@ -346,7 +347,7 @@ def run_equilibrate(plan: Plan, best: dict, rundir: Path, binary, ranks, log) ->
         "mu": c["friction"],
         "mu_w": c["wall_friction"],
         "alpha": float(s["damping_alpha"]),
-        "g": float(plan.gravity_deck_m_s2),
+        "gravity": float(plan.gravity_deck_m_s2),
         "t_handover": check,
         "t_settle": float(s["settle_time_s"]) * ts,
         "settle_stop": float(s["settle_force_ratio"]),
@@ -529,8 +530,8 @@ def study_interface_report(plan: Plan, surface_z_m: float) -> dict:
         "n_types": 2,
         "atom_types": {"sand": 1, "walls_and_penetrator": 2},
         "timestep_s": plan.timestep_s,
-        "timestep_rule": "contact.timestep_fraction * sqrt(m_min / kn_max), m_min of the smallest particle "
-                         "(scaled density), kn_max = pi r_max E* (wall contact of the largest particle)",
+        "timestep_rule": "contact.timestep_fraction * sqrt(m_min / max(kn, ks)) of the smallest particle's "
+                         "wall contact, kn = pi r_min E*, m_min at the scaled density (burrow/contact.py)",
         "density_scaling": float(s["density_scaling"]),
         "density_kg_m3": plan.density_kg_m3,
         "gravity_m_s2": plan.gravity_deck_m_s2,
@@ -541,7 +542,7 @@ def study_interface_report(plan: Plan, surface_z_m: float) -> dict:
         "chamber_bottom_z_m": 0.0,
         "chamber_walls": "primitive: fix wall_side ... zcylinder R 0 0, fix wall_floor ... zplane 0, "
                          "fix wall_lid ... zplane chamber_height_m (type 2, model pfc/linear tangential history "
-                         "rolling_friction rrlinear)",
+                         f"rolling_friction {c['rolling_model']})",
         "chamber_shell_diameters": plan.summary()["chamber_shell_diameters"],
         "shell_diameter_m": plan.shell_diameter_m,
         "shell_diameter_source": plan.penetrator_source,
@@ -561,7 +562,7 @@ def study_interface_report(plan: Plan, surface_z_m: float) -> dict:
         "rolling_friction": c["rolling_friction"],
         "normal_damping_ratio": c["normal_damping_ratio"],
         "shear_damping_ratio": c["shear_damping_ratio"],
-        "pair_style": "gran model pfc/linear tangential history rolling_friction rrlinear",
+        "pair_style": f"gran model pfc/linear tangential history rolling_friction {c['rolling_model']}",
     }
 
 

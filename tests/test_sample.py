@@ -124,9 +124,16 @@ def test_timestep_rule_and_density_scaling():
         p1 = planmod.make_plan(cfg)
         p100 = planmod.make_plan(quick_cfg(density_scaling=100))
     c = cfg["contact"]
-    m_min = c["density_kg_m3"] * math.pi / 6 * p1.diameters_m.min() ** 3
-    kn_max = math.pi * p1.diameters_m.max() / 2 * c["effective_modulus_Pa"]
-    assert p1.timestep_s == pytest.approx(c["timestep_fraction"] * math.sqrt(m_min / kn_max), rel=1e-12)
+    # the lightest grain on its stiffest contact, its wall contact: kn = pi r_min E*
+    # (SPEC 3: A E* / L with rbar = L = R1), or ks when kn/ks < 1
+    r_min = p1.diameters_m.min() / 2
+    m_min = c["density_kg_m3"] * 4 / 3 * math.pi * r_min ** 3
+    kn_wall = math.pi * r_min * c["effective_modulus_Pa"]
+    ks_over_kn = c["stiffness_ratio"] if c["stiffness_ratio_reading"] == "ks_over_kn" else 1 / c["stiffness_ratio"]
+    k = kn_wall * max(1.0, ks_over_kn)
+    assert p1.timestep_s == pytest.approx(c["timestep_fraction"] * math.sqrt(m_min / k), rel=1e-12)
+    kn_max_old = math.pi * p1.diameters_m.max() / 2 * c["effective_modulus_Pa"]
+    assert p1.timestep_s > 1.5 * c["timestep_fraction"] * math.sqrt(m_min / kn_max_old)   # the old rule's 1.8x
     assert p100.timestep_s == pytest.approx(10 * p1.timestep_s, rel=1e-12)
     assert p100.gravity_deck_m_s2 == pytest.approx(cfg["sample"]["gravity_m_s2"] / 100)
     # the same seed draws the same sizes and sites

@@ -124,13 +124,16 @@ definitions:
         default: 0.4
         description: >-
           Servo proportional gain: fraction of the stress error removed per step against a plate
-          contact stiffness of E*/d50 per unit area (PFC-style servo). 0.4 with servo_integral_steps 100 and servo_speed_factor 5 keeps the row-averaged lateral stress within 1 % in the quick preset.
+          contact stiffness of E*/d50 per unit area (PFC-style servo). 0.4 with servo_integral_steps 60 and servo_speed_factor 5 is the quick preset's setting (tests/test_triaxial.py holds the row-averaged lateral stress within 2 %).
       servo_integral_steps:
         type: number
         minimum: 1
         maximum: 1.0e+9
-        default: 100
-        description: Integral time of the lateral servo, in time steps (removes the lag of a moving plate).
+        default: 60
+        description: >-
+          Integral time of the lateral servo, in time steps (removes the lag of a moving plate). 60 steps
+          of the contact law's timestep (burrow/contact.py) = the 100 steps of the earlier, 1.66x shorter
+          timestep: the same integral time in physical time.
       servo_speed_factor:
         type: number
         exclusiveMinimum: 0

@@ -79,6 +79,14 @@ properties:
         maximum: 89
         default: 27
         description: Particle-penetrator (and chamber wall) friction angle (deg); the paper does not give one, so it defaults to the interparticle value.
+      rolling_model:
+        type: string
+        enum: [rrlinear, epsd2, "off"]
+        default: rrlinear
+        description: >-
+          Rolling resistance model of every deck (sample, study, triaxial): rrlinear = PFC's (the
+          project's, custom_models/README.md), epsd2 = stock LIGGGHTS (its stored moment is not kept
+          in the contact plane), off = none.
       rolling_friction:
         type: number
         minimum: 0
