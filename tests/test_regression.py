@@ -2,7 +2,7 @@
 
 The default target (`snakemake all`, quick scale) runs here as a user runs it
 (incrementally: stages already made by other tests are reused), then its
-`summary.csv` is compared with `tests/reference/quick_summary.csv`, the summary
+`summary.csv` (in the session's temporary results root) is compared with `tests/reference/quick_summary.csv`, the summary
 of the configured packing seed.
 
 Tolerances come from measurement, not from judgement:
@@ -24,21 +24,19 @@ checked for NaN, which would test nothing.
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
 from burrow import REPO
+from conftest import snakemake
 
 ENGINE = REPO / "results" / "engine" / "liggghts"
 HERE = Path(__file__).parent / "reference"
 REFERENCE = HERE / "quick_summary.csv"
 SPREAD = HERE / "quick_spread.csv"
 ORDERINGS = HERE / "quick_orderings.csv"
-SUMMARY = REPO / "results" / "quick" / "summary.csv"
 KEY = ["case", "quantity"]
 
 pytestmark = [
@@ -49,11 +47,12 @@ pytestmark = [
 
 
 @pytest.fixture(scope="module")
-def summary() -> pd.DataFrame:
-    snake = Path(sys.executable).with_name("snakemake")
-    subprocess.run([str(snake), "--cores", "2", "--nolock", "--rerun-triggers", "mtime", "--config", "scale=quick",
-                    "--", "all"], cwd=REPO, check=True)
-    return pd.read_csv(SUMMARY)
+def summary(results_root) -> pd.DataFrame:
+    """The quick study's summary.csv, made by the default target in the session's results root."""
+    r = snakemake(results_root, "--nolock", "--rerun-triggers", "mtime", "--config", "scale=quick", "--", "all",
+                  timeout=3600)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return pd.read_csv(results_root / "quick" / "summary.csv")
 
 
 def test_spread_table_is_consistent():

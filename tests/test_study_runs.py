@@ -38,10 +38,11 @@ from study_runs import forces as F
 from study_runs import geometry as G
 from study_runs import stages
 
+from conftest import snakemake
+
 ENGINE = REPO / "results" / "engine" / "liggghts"
-# the quick bed and the meshes of the pipeline (another bed: BURROW_STUDY_SAMPLE=<folder>)
-SAMPLE = Path(os.environ.get("BURROW_STUDY_SAMPLE", REPO / "results" / "quick" / "sample"))
-MESHES = Path(os.environ.get("BURROW_STUDY_MESHES", REPO / "results" / "quick" / "meshes"))
+# the quick bed and the meshes of the pipeline, made in the session's temporary
+# results root (another bed: BURROW_STUDY_SAMPLE=<folder>, BURROW_STUDY_MESHES=<folder>)
 CASE = "case1"
 
 engine = [
@@ -57,48 +58,48 @@ def quick_cfg(**sections) -> dict:
     return burrow_config.resolve(raw)
 
 
-MESH_FILES = [MESHES / f"{CASE}_shell.stl", MESHES / f"{CASE}_foot.stl", MESHES / f"{CASE}_profile.csv"]
-
-
-def _ensure(paths) -> None:
-    """Make the missing inputs (quick bed, meshes) with Snakemake."""
+def _ensure(results_root: Path, paths) -> None:
+    """Make the missing inputs (quick bed, meshes) with Snakemake, under the results root."""
     need = [p for p in paths if not p.exists()]
     if need:
-        snake = REPO / ".venv" / "bin" / "snakemake"
-        subprocess.run([str(snake), *[str(p.relative_to(REPO)) for p in need], "--cores", "1", "--nolock",
-                        "--config", "scale=quick"], cwd=REPO, check=True)
+        r = snakemake(results_root, *[str(p) for p in need], "--nolock", "--config", "scale=quick",
+                      cores=1, timeout=1800)
+        assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
 
 
 @pytest.fixture(scope="session")
-def meshes():
-    _ensure(MESH_FILES)
-    return MESHES
+def meshes(results_root):
+    mesh_dir = Path(os.environ.get("BURROW_STUDY_MESHES", results_root / "quick" / "meshes"))
+    _ensure(results_root, [mesh_dir / f"{CASE}_shell.stl", mesh_dir / f"{CASE}_foot.stl",
+                           mesh_dir / f"{CASE}_profile.csv"])
+    return mesh_dir
 
 
 @pytest.fixture(scope="session")
-def inputs(meshes):
+def inputs(meshes, results_root):
     if not ENGINE.exists():
         pytest.skip("engine not built")
-    _ensure([SAMPLE / "bed.restart", SAMPLE / "sample_report.json"])
-    return {"sample_dir": SAMPLE, "mesh_dir": meshes}
+    sample = Path(os.environ.get("BURROW_STUDY_SAMPLE", results_root / "quick" / "sample"))
+    _ensure(results_root, [sample / "bed.restart", sample / "sample_report.json"])
+    return {"sample_dir": sample, "mesh_dir": meshes}
 
 
 @pytest.fixture(scope="session")
-def quick_study(inputs):
-    """The quick study of case 1 as the pipeline makes it (results/quick/case1/...):
+def quick_study(inputs, results_root):
+    """The quick study of case 1 as the pipeline makes it (<results root>/quick/case1/...):
     Snakemake runs the stages that are missing or out of date (nothing when the
     pipeline already ran), then the tests read its files: {stage: forces.csv columns}."""
     cfg = quick_cfg()
-    res = REPO / "results" / "quick"
-    targets = [f"results/quick/{CASE}/{stage}/forces.csv" for stage in stages.STAGES]
+    res = results_root / "quick"
     if "BURROW_STUDY_SAMPLE" in os.environ:      # another bed: run the driver into a scratch folder
         res = Path(os.environ.get("BURROW_STUDY_RESULTS", "/tmp/burrow_study_test")) / "quick"
         for stage in stages.STAGES:
             stages.run(cfg, stage, CASE, results=res, **inputs)
     else:
-        snake = REPO / ".venv" / "bin" / "snakemake"
-        subprocess.run([str(snake), *targets, "--cores", "1", "--nolock", "--rerun-triggers", "mtime",
-                        "--config", "scale=quick"], cwd=REPO, check=True)
+        targets = [str(res / CASE / stage / "forces.csv") for stage in stages.STAGES]
+        r = snakemake(results_root, *targets, "--nolock", "--rerun-triggers", "mtime", "--config", "scale=quick",
+                      cores=1, timeout=3600)
+        assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     out = {stage: F.read_csv(res / CASE / stage / "forces.csv") for stage in stages.STAGES}
     out["dir"] = res / CASE
     out["cfg"] = cfg
@@ -131,7 +132,7 @@ def test_merge_of_attempts_drops_redone_steps():
 
 
 def test_outward_normals_and_opening_of_the_meshes(meshes):
-    shell = G.read_stl(MESHES / f"{CASE}_shell.stl")
+    shell = G.read_stl(meshes / f"{CASE}_shell.stl")
     n = G.outward_normals(shell)
     c = shell.mean(axis=1)
     side = np.abs(n[:, 2]) < 0.5
@@ -252,7 +253,7 @@ def test_tip_resistance_grows_with_depth(quick_study):
     inside = depth > 0.01   # past the first particle layers
     slope = np.polyfit(depth[inside], f["tip_resistance_kPa"][inside], 1)[0]
     assert slope > 0
-    w3 = G.bottom_diameter(MESHES / f"{CASE}_profile.csv")
+    w3 = G.bottom_diameter(quick_study["dir"].parent / "meshes" / f"{CASE}_profile.csv")
     assert np.allclose(f["tip_resistance_kPa"], f["foot_force_N"] / (math.pi * w3 ** 2 / 4) / 1000)
     assert f["displacement_m"][-1] == pytest.approx(quick_study["cfg"]["penetration"]["speed_m_s"] * f["time_s"][-1])
 
@@ -299,7 +300,7 @@ def test_wished_in_place_burial_removes_every_overlap(inputs, tmp_path):
     assert walls[0].shape[0] == 0
     assert __import__("json").loads((d / "stage_report.json").read_text())["particles_removed"] > 0
     foot = G.read_stl(d / "foot_end.stl")
-    report = __import__("json").loads((SAMPLE / "sample_report.json").read_text())
+    report = __import__("json").loads((inputs["sample_dir"] / "sample_report.json").read_text())
     assert foot[..., 2].min() == pytest.approx(report["surface_z_m"] - 0.03, abs=1e-9)
 
 
