@@ -102,3 +102,29 @@ def rolling_model(contact: dict) -> str:
         raise ContactLawError(f"invalid setting contact.rolling_model = {name!r} "
                               f"(allowed: {', '.join(ROLLING_MODELS)})")
     return name
+
+
+def damped(contact: dict) -> bool:
+    """Whether the contact dashpot (criticalDamping) is on: a damping ratio > 0."""
+    return float(contact.get("normal_damping_ratio", 0)) > 0 or float(contact.get("shear_damping_ratio", 0)) > 0
+
+
+def deck_variables(contact: dict, rolling: str | None = None) -> dict:
+    """The contact law as the decks' -var values, in the one vocabulary of every
+    deck: emod (E*), kratio (kn/ks, PFC's), mu_pp and mu_pw (tan of the
+    friction angles), mu_r, rolling (the rolling model), damping / crit /
+    beta_n / beta_s (the dashpot). ``rolling`` overrides the configured model
+    (a stage runs with the model its bed was made with)."""
+    on = damped(contact)
+    return {
+        "emod": float(contact["effective_modulus_Pa"]),
+        "kratio": kratio_of(contact),
+        "mu_pp": math.tan(math.radians(float(contact["friction_deg"]))),
+        "mu_pw": math.tan(math.radians(float(contact["wall_friction_deg"]))),
+        "mu_r": float(contact["rolling_friction"]),
+        "rolling": rolling or rolling_model(contact),
+        "damping": int(on),
+        "beta_n": float(contact.get("normal_damping_ratio", 0.0)),
+        "beta_s": float(contact.get("shear_damping_ratio", 0.0)),
+        "crit": "on" if on else "off",
+    }

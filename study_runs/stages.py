@@ -101,43 +101,59 @@ def stage_dir(results: Path, case: str, stage: str) -> Path:
     return Path(results) / case / stage
 
 
-def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
-         sample_dir: str | Path | None = None, mesh_dir: str | Path | None = None,
-         rundir: str | Path | None = None, no_particles: bool = False,
-         duration_s: float | None = None) -> Plan:
-    """Everything a stage run needs, derived from the configuration; checks the
-    settings against the bed (clear message, before any simulation starts)."""
-    if stage not in STAGES:
-        raise ConfigError(f"invalid stage {stage!r} (allowed: one of {', '.join(STAGES)})")
-    if case not in cfg.get("cases", {}):
-        raise ConfigError(f"invalid case {case!r} (allowed: one of {', '.join(sorted(cfg.get('cases', {})))})")
-    results = Path(results) if results else REPO / "results" / cfg["scale"]
+@dataclass
+class _Bed:
+    """What a stage reads from the bed, the meshes and the settings (one place)."""
+    cfg: dict
+    report: dict
+    sample_dir: Path
+    rundir: Path
+    profile: Path
+    surface: float
+    floor: float
+    r_max: float
+    length: float
+    w3: float
+    depth_end: float        # tip depth at the end of Set 1, from the settings
+    tip_depth: float        # tip depth of Set 2
+    z_tip_bur: float        # tip height of Set 2
+
+    @property
+    def margin(self) -> float:
+        return 4 * self.r_max + 0.01
+
+
+def _stage_inputs(cfg: dict, case: str, results: Path, sample_dir: Path | None, mesh_dir: Path | None):
     sample_dir = Path(sample_dir) if sample_dir else results / "sample"
     mesh_dir = Path(mesh_dir) if mesh_dir else results / "meshes"
-    rundir = Path(rundir) if rundir else stage_dir(results, case, stage)
     report = json.loads((sample_dir / "sample_report.json").read_text())
-    shell_stl = mesh_dir / f"{case}_shell.stl"
-    foot_stl = mesh_dir / f"{case}_foot.stl"
+    meshes = {part: mesh_dir / f"{case}_{part}.stl" for part in ("shell", "foot")}
     profile = mesh_dir / f"{case}_profile.csv"
-    for p in (shell_stl, foot_stl, profile):
+    for p in (*meshes.values(), profile):
         if not p.exists():
             raise FileNotFoundError(f"{p} is missing: run 'snakemake meshes' first")
+    return sample_dir, report, meshes, profile
 
+
+def _output_timing(cfg: dict, report: dict) -> tuple[float, float, int]:
+    """The timestep (the contact law's rule, shortened to a whole number of
+    steps per force output), the rule's own value and the steps per output."""
     out = cfg["output"]
-    pen, bur, opn, upl = cfg["penetration"], cfg["burial"], cfg["opening"], cfg["uplift"]
     t_out = float(out["force_interval_s"])
+    if float(out["restart_interval_s"]) <= 0:
+        raise ConfigError("invalid setting output.restart_interval_s: must be > 0")
     dt0 = timestep(cfg, report)
     n_out = math.ceil(t_out / dt0 - 1e-9)
-    dt = t_out / n_out                      # whole number of steps per output interval
     _whole(float(out["restart_interval_s"]), t_out, "the restart interval", "output.restart_interval_s")
+    return t_out / n_out, dt0, n_out
 
-    c = cfg["contact"]
-    mass_scale = float(cfg["study"]["mass_scaling"])
+
+def _bed(cfg: dict, stage: str, report: dict, sample_dir: Path, rundir: Path, profile: Path) -> _Bed:
+    """The bed's geometry and the tip depths, checked against the settings."""
+    pen, bur = cfg["penetration"], cfg["burial"]
     surface = float(report["surface_z_m"])
     floor = float(report.get("chamber_bottom_z_m", report.get("chamber_floor_z_m", 0.0)))
     r_max = float(report["r_max_m"])
-    length = G.penetrator_length(profile)
-    w3 = G.bottom_diameter(profile)
     depth_end = float(pen["speed_m_s"]) * float(pen["duration_s"]) - float(pen["start_height_m"])
     tip_depth = depth_end if bur["tip_depth_m"] is None else float(bur["tip_depth_m"])
     if surface - tip_depth - floor < 4 * r_max:
@@ -147,9 +163,6 @@ def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
             f"{surface - floor:.4g} m deep (allowed: depth <= {surface - floor - 4 * r_max:.4g} m, "
             f"4 largest radii above the floor)"
         )
-    if float(out["restart_interval_s"]) <= 0:
-        raise ConfigError("invalid setting output.restart_interval_s: must be > 0")
-
     if bur["method"] == "push" and bur["tip_depth_m"] is not None and abs(tip_depth - depth_end) > 1e-9:
         raise ConfigError(
             f"invalid setting burial.tip_depth_m: {tip_depth:g} m differs from the depth where Set 1 "
@@ -164,86 +177,133 @@ def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
                                     f"run the penetration stage first")
         z_tip_bur = float(json.loads(pen_report.read_text())["tip_z_end_m"])
         tip_depth = surface - z_tip_bur
-    variables: dict = {
+    return _Bed(cfg, report, sample_dir, rundir, profile, surface, floor, r_max, G.penetrator_length(profile),
+                G.bottom_diameter(profile), depth_end, tip_depth, z_tip_bur)
+
+
+def common_variables(cfg: dict, report: dict, dt: float, t_out: float) -> dict:
+    """The -var values every study deck takes: the contact law, the chamber, the outputs."""
+    mass_scale = float(cfg["study"]["mass_scaling"])
+    out = cfg["output"]
+    return {
         "dt": dt, "gravity": float(report.get("gravity_m_s2", 9.81)) / mass_scale,
         # particle density of the study (0 = as in the restart): applied once, from the bed
         "rho_study": bed_density(cfg, report) * mass_scale if mass_scale != 1 else 0,
-        "emod": float(c["effective_modulus_Pa"]), "kratio": contact.kratio_of(c),
-        "mu_pp": math.tan(math.radians(float(c["friction_deg"]))),
-        "mu_pw": math.tan(math.radians(float(c["wall_friction_deg"]))),
-        "mu_r": float(c["rolling_friction"]),
-        "rolling": rolling_model(report),
-        "damping": int(float(c.get("normal_damping_ratio", 0)) > 0 or float(c.get("shear_damping_ratio", 0)) > 0),
-        "beta_n": float(c.get("normal_damping_ratio", 0.0)), "beta_s": float(c.get("shear_damping_ratio", 0.0)),
-        "crit": "on" if float(c.get("normal_damping_ratio", 0)) > 0 or float(c.get("shear_damping_ratio", 0)) > 0 else "off",
-        "skin": float(report.get("skin_m", r_max)),
+        **contact.deck_variables(cfg["contact"], rolling=rolling_model(report)),
+        "skin": float(report.get("skin_m", report["r_max_m"])),
         "chamber_radius": float(report["chamber_radius_m"]),
-        "chamber_floor": floor,
+        "chamber_floor": float(report.get("chamber_bottom_z_m", report.get("chamber_floor_z_m", 0.0))),
         "chamber_lid": float(report["chamber_height_m"]),
         "t_out": t_out, "t_restart": float(out["restart_interval_s"]),
         "n_frames": int(out["frames"]), "thermo_every": float(out["thermo_interval_s"]),
         "shell_stl": "shell.stl", "foot_stl": "foot.stl",
     }
-    extra = {"shell.stl": shell_stl, "foot.stl": foot_stl}
-    margin = 4 * r_max + 0.01
-    if stage == "penetration":
-        z0 = surface + float(pen["start_height_m"])
-        dur = float(pen["duration_s"]) if duration_s is None else duration_s
-        lc = G.cone_length(profile)
-        alpha = math.atan2(0.5 * w3, lc)          # cone half-angle
-        variables.update(restart_in="bed.restart", z_tip0=z0, v_p=float(pen["speed_m_s"]), t_p=dur,
-                         cone_radius=0.5 * w3, sin_cone=math.sin(alpha), tan_cone=math.tan(alpha),
-                         box_top=z0 + 3 * r_max + length + margin, no_particles=int(no_particles))
-        extra["bed.restart"] = sample_dir / "bed.restart"
-        kin = F.Kinematics(stage, w3, speed_m_s=float(pen["speed_m_s"]),
-                           tip_depth0_m=-float(pen["start_height_m"]))
-        meta = {"tip_z0_m": z0, "duration_s": dur}
-    elif stage == "burial":
-        dur = float(bur["settle_s"]) + float(bur["relax_s"]) if duration_s is None else duration_s
-        lift = float(upl["speed_m_s"]) * float(upl["duration_s"])
-        wished = bur["method"] == "remove"
-        variables.update(restart_in="bed.restart" if wished else "previous.restart", wished=int(wished),
-                         z_tip0=z_tip_bur, t_settle=float(bur["settle_s"]),
-                         t_relax=dur - float(bur["settle_s"]), alpha=float(bur["damping_alpha"]),
-                         box_top=z_tip_bur + length + lift + margin, overlap_file="overlap.in")
-        if variables["t_relax"] < 0:
-            variables["t_settle"], variables["t_relax"] = dur, 0.0
-        if wished:
-            extra["bed.restart"] = sample_dir / "bed.restart"
-        else:
-            extra["previous.restart"] = rundir.parent / "penetration" / "final.restart"
-        kin = F.Kinematics(stage, w3)
-        meta = {"tip_z0_m": z_tip_bur, "tip_depth_m": tip_depth, "duration_s": dur, "method": bur["method"]}
-        _whole(variables["t_settle"], t_out, "burial.settle_s", "burial.settle_s")
-    else:
-        prev = rundir.parent / PREVIOUS[stage]   # the stage before, same case
-        extra["previous.restart"] = prev / "final.restart"
-        if stage == "opening":
-            dur = float(opn["duration_s"]) if duration_s is None else duration_s
-            variables.update(restart_in="previous.restart", v_open=float(opn["rate_m_s"]), t_open=dur)
-            kin = F.Kinematics(stage, w3, opening_rate_m_s=float(opn["rate_m_s"]))
-        else:
-            dur = float(upl["duration_s"]) if duration_s is None else duration_s
-            dr = float(opn["rate_m_s"]) * float(opn["duration_s"])
-            variables.update(restart_in="previous.restart", v_up=float(upl["speed_m_s"]), t_up=dur)
-            kin = F.Kinematics(stage, w3, speed_m_s=float(upl["speed_m_s"]), opened_dr_m=dr)
-        meta = {"tip_z0_m": z_tip_bur, "tip_depth_m": tip_depth, "duration_s": dur}
-    _whole(dur, t_out, f"the {stage} duration", f"{stage}.duration_s")
+
+
+def _penetration(b: _Bed, duration_s: float | None, no_particles: bool):
+    pen = b.cfg["penetration"]
+    z0 = b.surface + float(pen["start_height_m"])
+    dur = float(pen["duration_s"]) if duration_s is None else duration_s
+    alpha = math.atan2(0.5 * b.w3, G.cone_length(b.profile))          # cone half-angle
+    variables = dict(restart_in="bed.restart", z_tip0=z0, v_p=float(pen["speed_m_s"]), t_p=dur,
+                     cone_radius=0.5 * b.w3, sin_cone=math.sin(alpha), tan_cone=math.tan(alpha),
+                     box_top=z0 + 3 * b.r_max + b.length + b.margin, no_particles=int(no_particles))
+    extra = {"bed.restart": b.sample_dir / "bed.restart"}
+    kin = F.Kinematics("penetration", b.w3, speed_m_s=float(pen["speed_m_s"]),
+                       tip_depth0_m=-float(pen["start_height_m"]))
+    return dur, variables, extra, kin, {"tip_z0_m": z0, "duration_s": dur}
+
+
+def _burial(b: _Bed, duration_s: float | None, no_particles: bool):
+    bur, upl = b.cfg["burial"], b.cfg["uplift"]
+    dur = float(bur["settle_s"]) + float(bur["relax_s"]) if duration_s is None else duration_s
+    lift = float(upl["speed_m_s"]) * float(upl["duration_s"])
+    wished = bur["method"] == "remove"
+    variables = dict(restart_in="bed.restart" if wished else "previous.restart", wished=int(wished),
+                     z_tip0=b.z_tip_bur, t_settle=float(bur["settle_s"]),
+                     t_relax=dur - float(bur["settle_s"]), alpha=float(bur["damping_alpha"]),
+                     box_top=b.z_tip_bur + b.length + lift + b.margin, overlap_file="overlap.in")
+    if variables["t_relax"] < 0:
+        variables["t_settle"], variables["t_relax"] = dur, 0.0
+    extra = ({"bed.restart": b.sample_dir / "bed.restart"} if wished
+             else {"previous.restart": b.rundir.parent / "penetration" / "final.restart"})
+    _whole(variables["t_settle"], float(b.cfg["output"]["force_interval_s"]), "burial.settle_s", "burial.settle_s")
+    meta = {"tip_z0_m": b.z_tip_bur, "tip_depth_m": b.tip_depth, "duration_s": dur, "method": bur["method"]}
+    return dur, variables, extra, F.Kinematics("burial", b.w3), meta
+
+
+def _opening(b: _Bed, duration_s: float | None, no_particles: bool):
+    opn = b.cfg["opening"]
+    dur = float(opn["duration_s"]) if duration_s is None else duration_s
+    variables = dict(restart_in="previous.restart", v_open=float(opn["rate_m_s"]), t_open=dur)
+    kin = F.Kinematics("opening", b.w3, opening_rate_m_s=float(opn["rate_m_s"]))
+    return dur, variables, _previous(b, "opening"), kin, _set2_meta(b, dur)
+
+
+def _uplift(b: _Bed, duration_s: float | None, no_particles: bool):
+    opn, upl = b.cfg["opening"], b.cfg["uplift"]
+    dur = float(upl["duration_s"]) if duration_s is None else duration_s
+    dr = float(opn["rate_m_s"]) * float(opn["duration_s"])
+    variables = dict(restart_in="previous.restart", v_up=float(upl["speed_m_s"]), t_up=dur)
+    kin = F.Kinematics("uplift", b.w3, speed_m_s=float(upl["speed_m_s"]), opened_dr_m=dr)
+    return dur, variables, _previous(b, "uplift"), kin, _set2_meta(b, dur)
+
+
+def _previous(b: _Bed, stage: str) -> dict:
+    """The state a Set 2 stage starts from: the stage before, same case."""
+    return {"previous.restart": b.rundir.parent / PREVIOUS[stage] / "final.restart"}
+
+
+def _set2_meta(b: _Bed, dur: float) -> dict:
+    return {"tip_z0_m": b.z_tip_bur, "tip_depth_m": b.tip_depth, "duration_s": dur}
+
+
+_STAGE_PLANS = {"penetration": _penetration, "burial": _burial, "opening": _opening, "uplift": _uplift}
+
+
+def _stage_meta(b: _Bed, stage: str, dt: float, dt0: float, n_out: int, dur: float) -> dict:
+    """Bookkeeping of a stage: timestep, steps, density, inertial number."""
+    cfg, report = b.cfg, b.report
+    pen, upl, opn = cfg["penetration"], cfg["uplift"], cfg["opening"]
+    mass_scale = float(cfg["study"]["mass_scaling"])
     rho_eff = bed_density(cfg, report) * mass_scale
-    meta.update(mass_scaling=mass_scale, density_kg_m3=rho_eff,
+    meta = dict(mass_scaling=mass_scale, density_kg_m3=rho_eff,
                 inertial_pressure_Pa=rho_eff * max(float(pen["speed_m_s"]), float(upl["speed_m_s"]),
-                                                   float(opn["rate_m_s"])) ** 2)
-    meta.update(dt_s=dt, dt_rule_s=dt0, steps=round(dur / dt), steps_per_output=n_out,
-                w3_m=w3, surface_z_m=surface, penetrator_length_m=length, d50_m=float(report["d50_m"]))
+                                                   float(opn["rate_m_s"])) ** 2,
+                dt_s=dt, dt_rule_s=dt0, steps=round(dur / dt), steps_per_output=n_out,
+                w3_m=b.w3, surface_z_m=b.surface, penetrator_length_m=b.length, d50_m=float(report["d50_m"]))
     if stage in inertial.DRIVEN:
-        deepest = depth_end if stage == "penetration" else tip_depth
+        deepest = b.depth_end if stage == "penetration" else b.tip_depth
         meta["inertial_number"] = inertial.stage_inertial_number(
             cfg, stage, d50_m=float(report["d50_m"]),
             porosity=float(report.get("porosity_core", report.get("porosity_target"))),
-            rho_bed_kg_m3=bed_density(cfg, report), diameter_m=w3, tip_depth_m=deepest,
+            rho_bed_kg_m3=bed_density(cfg, report), diameter_m=b.w3, tip_depth_m=deepest,
             gravity_m_s2=float(report.get("gravity_m_s2", 9.81)))
         meta["inertial_number_rule"] = "(v/D) D50 sqrt(rho s / p), p geostatic at the deepest tip depth"
-    return Plan(stage, case, rundir, deck_path(stage), variables, extra, kin, meta, shell_stl, foot_stl)
+    return meta
+
+
+def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
+         sample_dir: str | Path | None = None, mesh_dir: str | Path | None = None,
+         rundir: str | Path | None = None, no_particles: bool = False,
+         duration_s: float | None = None) -> Plan:
+    """Everything a stage run needs, derived from the configuration; checks the
+    settings against the bed (clear message, before any simulation starts)."""
+    if stage not in STAGES:
+        raise ConfigError(f"invalid stage {stage!r} (allowed: one of {', '.join(STAGES)})")
+    if case not in cfg.get("cases", {}):
+        raise ConfigError(f"invalid case {case!r} (allowed: one of {', '.join(sorted(cfg.get('cases', {})))})")
+    results = Path(results) if results else REPO / "results" / cfg["scale"]
+    rundir = Path(rundir) if rundir else stage_dir(results, case, stage)
+    sample_dir, report, meshes, profile = _stage_inputs(cfg, case, results, sample_dir, mesh_dir)
+    dt, dt0, n_out = _output_timing(cfg, report)
+    b = _bed(cfg, stage, report, sample_dir, rundir, profile)
+    dur, own, extra, kin, meta = _STAGE_PLANS[stage](b, duration_s, no_particles)
+    _whole(dur, float(cfg["output"]["force_interval_s"]), f"the {stage} duration", f"{stage}.duration_s")
+    variables = {**common_variables(cfg, report, dt, float(cfg["output"]["force_interval_s"])), **own}
+    extra = {"shell.stl": meshes["shell"], "foot.stl": meshes["foot"], **extra}
+    meta.update(_stage_meta(b, stage, dt, dt0, n_out, dur))
+    return Plan(stage, case, rundir, deck_path(stage), variables, extra, kin, meta, meshes["shell"], meshes["foot"])
 
 
 # --------------------------------------------------------------------------- resume
