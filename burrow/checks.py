@@ -10,3 +10,4 @@ from meshes import checks as _mesh_checks  # noqa: E402,F401
 from discrepancy import checks as _discrepancy_checks  # noqa: E402,F401
 from sample_prep import checks as _sample_checks  # noqa: E402,F401
 from study_runs import checks as _study_checks  # noqa: E402,F401
+from sweep import shapes as _sweep_checks  # noqa: E402,F401

@@ -153,6 +153,19 @@ output:
   frames: 4                      # intermediate particle frames per stage
   thermo_interval_s: 0.025
 
+# Shell-curvature sweep (issue 16, `snakemake --cores 2 sweep`, config/schema/sweep.yaml):
+# w1 = w3 = 25, ls = 150, the 60 deg foot; w2 > 25 spheroid (29 = case 2), 25 the
+# cylinder (case 1), < 25 waisted (the spheroid's arc mirrored). Set 2 per shape
+# from the one bed; results/{scale}/sweep/sweep_summary.csv and sweep.png.
+sweep:
+  w2_mm: [21, 23, 25, 27, 29, 31, 33]
+  w1_mm: 25
+  ls_mm: 150
+  foot_lc_mm: 21.65              # the paper's 60 deg foot
+  foot_half_angles_deg: null     # e.g. [20, 30, 40]: one shape per w2 and angle
+  burial_method: null            # null = burial.method (push | remove)
+  max_volume_error_pct: null     # null = 2 x deviation limit / smallest shell radius
+
 # Per-scale overrides, deep-merged over everything above.
 scales:
   quick:

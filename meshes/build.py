@@ -129,7 +129,8 @@ def profiles_figure(pens: dict[str, Penetrator], path: Path) -> None:
         # diameters: top (w1), widest (w2), bottom (w3)
         ax.annotate("", (-d["w1_mm"] / 2, top + 6), (d["w1_mm"] / 2, top + 6), arrowprops=arrow)
         ax.text(0, top + 9, f"w1 = {d['w1_mm']:.4g}", ha="center", va="bottom", fontsize=8, bbox=label_box)
-        zw = float(zl[np.argmax(rs)] + p.lc) / MM if p.shape != "cylinder" else (joint + top) / 2
+        # w2 where it is measured: the widest section, mid-length for a cylinder or a waist
+        zw = float(zl[np.argmax(rs)] + p.lc) / MM if p.shape not in ("cylinder", "waisted") else (joint + top) / 2
         ax.annotate("", (-d["w2_mm"] / 2, zw), (d["w2_mm"] / 2, zw), arrowprops=arrow)
         ax.text(0, zw + 3, f"w2 = {d['w2_mm']:.4g}", ha="center", va="bottom", fontsize=8, bbox=label_box)
         ax.annotate("", (-d["w3_mm"] / 2, joint + 4), (d["w3_mm"] / 2, joint + 4), arrowprops=arrow)

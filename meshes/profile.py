@@ -12,6 +12,12 @@ Shapes of the shell:
 * ``spheroid``  -- a prolate spheroid truncated at both ends: equator diameter
   ``w2_mm`` at mid-length, end diameters ``w1_mm`` (top) = ``w3_mm`` (bottom);
   radial semi-axis a = w2/2, axial semi-axis c from (w1/2)^2 = a^2 (1 - (ls/2)^2/c^2);
+* ``waisted``   -- the spheroid's arc mirrored about the end radius, a concave shell:
+  waist diameter ``w2_mm`` < ``w1_mm`` = ``w3_mm`` at mid-length,
+  r(z) = w1 - r_sph(z) (w1 a diameter, r radii), r_sph the spheroid above with
+  equator 2 w1 - w2 (same ends, same length): a spheroid's bulge and the waist of
+  the waisted shell with the same |w2 - w1| are mirror images, so spheroid /
+  cylinder / waisted is one rule in w2 (the shell-curvature sweep, sweep/shapes.py);
 * ``profile``   -- ``profile_mm: [[z, diameter], ...]``, z upward from the shell
   bottom (first z = 0, strictly increasing), joined by ``interpolation``
   (``pchip``: smooth, monotone between points, no overshoot; ``linear``: cones).
@@ -32,7 +38,7 @@ from scipy.interpolate import PchipInterpolator
 from burrow.config import ConfigError
 
 MM = 1.0e-3
-SHAPES = ("cylinder", "spheroid", "profile")
+SHAPES = ("cylinder", "spheroid", "waisted", "profile")
 INTERPOLATIONS = ("pchip", "linear")
 _KEYS = {"shape", "label", "w1_mm", "w2_mm", "w3_mm", "ls_mm", "lc_mm", "profile_mm", "interpolation"}
 # relative tolerance for "equal" lengths given twice (w1 = w3, ls = last profile z)
@@ -73,7 +79,8 @@ class Penetrator:
     r_top: float              # shell top radius
     r_max: float              # largest shell radius
     tip_z: float = 0.0        # height of the foot's tip
-    # spheroid: radial and axial semi-axes; profile: the points and interpolant
+    # spheroid (waisted: its mirrored spheroid's): radial and axial semi-axes;
+    # profile: the points and interpolant
     a: float = 0.0
     c: float = 0.0
     z_points: tuple = ()      # profile z (m, from the shell bottom)
@@ -105,9 +112,11 @@ class Penetrator:
         z = np.asarray(z_local, dtype=float)
         if self.shape == "cylinder":
             r = np.full_like(z, self.r_bottom)
-        elif self.shape == "spheroid":
+        elif self.shape in ("spheroid", "waisted"):
             u = (z - 0.5 * self.ls) / self.c
             r = self.a * np.sqrt(np.clip(1.0 - u * u, 0.0, None))
+            if self.shape == "waisted":
+                r = 2.0 * self.r_bottom - r
         elif self.interpolation == "linear":
             r = np.interp(z, self.z_points, self.r_points)
         else:
@@ -119,15 +128,34 @@ class Penetrator:
         z = np.asarray(z_local, dtype=float)
         if self.shape == "cylinder":
             return np.zeros_like(z)
-        if self.shape == "spheroid":
+        if self.shape in ("spheroid", "waisted"):
             u = (z - 0.5 * self.ls) / self.c
             r = self.a * np.sqrt(np.clip(1.0 - u * u, 1e-300, None))
-            return -self.a * self.a * (z - 0.5 * self.ls) / (self.c * self.c * r)
+            s = -self.a * self.a * (z - 0.5 * self.ls) / (self.c * self.c * r)
+            return -s if self.shape == "waisted" else s
         if self.interpolation == "linear":
             zp, rp = np.asarray(self.z_points), np.asarray(self.r_points)
             k = np.clip(np.searchsorted(zp, z, side="right") - 1, 0, len(zp) - 2)
             return (rp[k + 1] - rp[k]) / (zp[k + 1] - zp[k])
         return self._pchip.derivative()(z)
+
+    def shell_second_derivative(self, z_local):
+        """d2r/dz2 of the shell at ``z_local`` (1/m): < 0 convex (fusiform), > 0 waisted."""
+        z = np.asarray(z_local, dtype=float)
+        if self.shape == "cylinder":
+            return np.zeros_like(z)
+        if self.shape in ("spheroid", "waisted"):
+            u = (z - 0.5 * self.ls) / self.c
+            d2 = -self.a / (self.c * self.c * np.clip(1.0 - u * u, 1e-300, None) ** 1.5)
+            return -d2 if self.shape == "waisted" else d2
+        if self.interpolation == "linear":
+            return np.zeros_like(z)
+        return self._pchip.derivative(2)(z)
+
+    @property
+    def r_mid(self) -> float:
+        """Shell radius at mid-length (w2 / 2 of the paper's shapes)."""
+        return float(self.shell_radius(0.5 * self.ls))
 
     def foot_radius(self, z_above_tip):
         """Foot radius (m) at height ``z_above_tip`` (m) above the tip."""
@@ -172,15 +200,24 @@ class Penetrator:
         if self.shape == "spheroid":
             h = 0.5 * self.ls
             return math.pi * self.a ** 2 * (2 * h - 2 * h ** 3 / (3 * self.c ** 2))
+        if self.shape == "waisted":
+            # pi int (2 R - s)^2 dz, s the mirrored spheroid's radius: int s dz is an ellipse segment
+            h, R, u0 = 0.5 * self.ls, self.r_bottom, 0.5 * self.ls / self.c
+            int_s = self.a * self.c * (u0 * math.sqrt(1 - u0 * u0) + math.asin(u0))
+            int_s2 = self.a ** 2 * (2 * h - 2 * h ** 3 / (3 * self.c ** 2))
+            return math.pi * (4 * R * R * 2 * h - 4 * R * int_s + int_s2)
         z, w = _gauss(self)
         return float(np.sum(w * math.pi * self.shell_radius(z) ** 2))
 
     def shell_area(self) -> float:
         """Lateral area plus the two closing discs."""
+        return self.shell_lateral_area() + math.pi * (self.r_bottom ** 2 + self.r_top ** 2)
+
+    def shell_lateral_area(self) -> float:
+        """Area of the shell's surface of revolution (the part that opens)."""
         z, w = _gauss(self)
-        lateral = float(np.sum(w * 2 * math.pi * self.shell_radius(z)
-                               * np.sqrt(1 + self.shell_slope(z) ** 2)))
-        return lateral + math.pi * (self.r_bottom ** 2 + self.r_top ** 2)
+        return float(np.sum(w * 2 * math.pi * self.shell_radius(z)
+                            * np.sqrt(1 + self.shell_slope(z) ** 2)))
 
     def foot_volume(self) -> float:
         return math.pi * self.r_bottom ** 2 * self.lc / 3.0
@@ -193,7 +230,7 @@ class Penetrator:
         """The paper's dimensions (mm), for tables and figures."""
         return {
             "w1_mm": 2e3 * self.r_top,
-            "w2_mm": 2e3 * self.r_max,
+            "w2_mm": 2e3 * (self.r_mid if self.shape == "waisted" else self.r_max),
             "w3_mm": 2e3 * self.r_bottom,
             "ls_mm": 1e3 * self.ls,
             "lc_mm": 1e3 * self.lc,
@@ -253,6 +290,22 @@ def penetrator(case: dict, name: str = "case", tip_z_m: float = 0.0,
         c = 0.5 * ls * MM / math.sqrt(1.0 - (w1 / w2) ** 2)
         r = 0.5 * w1 * MM
         return Penetrator(ls=ls * MM, r_bottom=r, r_top=r, r_max=a, a=a, c=c, **common)
+
+    if shape == "waisted":
+        w1 = _positive(case, where, "w1_mm")
+        w2 = _positive(case, where, "w2_mm")
+        w3 = _positive(case, where, "w3_mm")
+        ls = _positive(case, where, "ls_mm")
+        if not _same(w1, w3):
+            raise _err(f"{where}.w3_mm", f"a waisted shell (symmetric) needs w3_mm = w1_mm = {w1:g} (got {w3:g})")
+        if not w2 < w1:
+            raise _err(f"{where}.w2_mm", f"a waisted shell needs 0 < w2_mm < w1_mm = {w1:g} (got {w2:g}); "
+                                         f"use shape cylinder for w2 = w1, spheroid for w2 > w1")
+        # the mirrored spheroid: equator 2 w1 - w2, the same ends and length
+        a = 0.5 * (2 * w1 - w2) * MM
+        c = 0.5 * ls * MM / math.sqrt(1.0 - (w1 / (2 * w1 - w2)) ** 2)
+        r = 0.5 * w1 * MM
+        return Penetrator(ls=ls * MM, r_bottom=r, r_top=r, r_max=r, a=a, c=c, **common)
 
     # shape == "profile"
     key = f"{where}.profile_mm"

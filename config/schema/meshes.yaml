@@ -13,11 +13,13 @@ definitions:
     properties:
       shape:
         type: string
-        enum: [cylinder, spheroid, profile]
+        enum: [cylinder, spheroid, waisted, profile]
         description: >-
           cylinder: diameter w1_mm (w2_mm, w3_mm optional, must equal w1_mm);
           spheroid: prolate spheroid truncated at both ends, end diameters w1_mm = w3_mm,
           equator diameter w2_mm > w1_mm at mid-length, length ls_mm;
+          waisted: the spheroid's arc mirrored about the end radius, w1_mm = w3_mm, waist
+          diameter w2_mm < w1_mm at mid-length (the spheroid with equator 2 w1 - w2, mirrored);
           profile: any axisymmetric shell given by profile_mm.
       label:
         type: string
