@@ -110,6 +110,8 @@ def _parse_cli(value):
     """Command-line values may arrive as strings ('0', 'true'): read them as YAML."""
     if isinstance(value, dict) or hasattr(value, "items"):
         return {k: _parse_cli(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_parse_cli(v) for v in value]
     if isinstance(value, str):
         try:
             return yaml.safe_load(value)

@@ -94,8 +94,36 @@ def paper_columns(rows: list[dict], paper_values: Mapping) -> pd.DataFrame:
     return table
 
 
+def build_table(cfg: Mapping, opening_csvs, uplift_csvs) -> pd.DataFrame:
+    """The sweep table from the shapes' opening and uplift forces.csv, in the shapes' order.
+
+    ``cfg`` needs the sections cases, sweep, burial, meshes, sample, postprocess."""
+    from meshes import generate
+    from sweep import shapes
+
+    m = generate.settings(cfg["meshes"], cfg["sample"])
+    pens = shapes.shapes(cfg["sweep"], m["tip_z_m"])
+    opening_csvs, uplift_csvs = list(opening_csvs), list(uplift_csvs)
+    if not len(opening_csvs) == len(uplift_csvs) == len(pens):
+        raise ValueError(f"sweep table: {len(pens)} shapes but {len(opening_csvs)} opening and "
+                         f"{len(uplift_csvs)} uplift force files")
+    angles = cfg["sweep"].get("foot_half_angles_deg") or [None]
+    half = {shapes.shape_name(w2, a): a for w2 in cfg["sweep"]["w2_mm"] for a in angles}
+    method = shapes.burial_method(cfg)
+    rows = [shape_row(p, o, u, cfg["postprocess"], paper_case=shapes.paper_case(cfg, p), burial_method=method,
+                      half_angle_deg=half[name])
+            for (name, p), o, u in zip(pens.items(), opening_csvs, uplift_csvs)]
+    return paper_columns(rows, cfg["postprocess"].get("paper_values") or {})
+
+
 def write_table(table: pd.DataFrame, out: str | Path) -> None:
     atomic_write_text(out, table.to_csv(index=False, float_format="%.6g", na_rep=""))
+
+
+def read_table(path: str | Path) -> pd.DataFrame:
+    table = pd.read_csv(path)
+    table["paper_case"] = table["paper_case"].fillna("").astype(str)
+    return table
 
 
 # --------------------------------------------------------------------------- figure

@@ -17,18 +17,16 @@ SWEEP_CFG = sweep_shapes.study_settings(CFG, study_smk.CFG_KEYS)
 SWEEP_SHAPES = list(SWEEP_CFG["cases"])
 
 
-def _sweep_inputs(stage):
-    """Inputs of a sweep stage: the engine, the bed's report, the checked meshes, the driver."""
-    return {
-        "engine": ENGINE,
-        "report": f"{RESULTS}/sample/sample_report.json",
-        "shell": f"{SWEEP_MESHES}/{{case}}_shell.stl",
-        "foot": f"{SWEEP_MESHES}/{{case}}_foot.stl",
-        "profile": f"{SWEEP_MESHES}/{{case}}_profile.csv",
-        "checked": f"{SWEEP_DIR}/shape_check.csv",
-        "code": study_smk.inputs(RESULTS, ENGINE)["code"],
-        "deck": f"liggghts_inputs/in.{stage}.liggghts",
-    }
+# inputs of every sweep stage: the engine, the bed's report, the checked meshes, the driver
+SWEEP_INPUTS = {
+    "engine": ENGINE,
+    "report": f"{RESULTS}/sample/sample_report.json",
+    "shell": f"{SWEEP_MESHES}/{{case}}_shell.stl",
+    "foot": f"{SWEEP_MESHES}/{{case}}_foot.stl",
+    "profile": f"{SWEEP_MESHES}/{{case}}_profile.csv",
+    "checked": f"{SWEEP_DIR}/shape_check.csv",
+    "code": study_smk.inputs(RESULTS, ENGINE)["code"],
+}
 
 
 rule sweep_meshes:
@@ -56,15 +54,15 @@ rule sweep_shape_check:
     conda:
         "../envs/burrow.yaml"
     input:
-        rules.sweep_meshes.output,
-        code=["sweep/check.py"],
+        report=rules.sweep_meshes.output.report,
+        meshes=[rules.sweep_meshes.output.shells, rules.sweep_meshes.output.feet],
+        code=["sweep/check.py", "sweep/shapes.py"],
     output:
         f"{SWEEP_DIR}/shape_check.csv",
     params:
         sweep=CFG["sweep"],
         meshes=CFG["meshes"],
         sample=CFG["sample"],
-        mesh_dir=SWEEP_MESHES,
     log:
         f"{SWEEP_DIR}/logs/shape_check.log",
     script:
@@ -75,7 +73,8 @@ rule sweep_penetration:
     conda:
         "../envs/burrow.yaml"
     input:
-        **_sweep_inputs("penetration"),
+        **SWEEP_INPUTS,
+        deck="liggghts_inputs/in.penetration.liggghts",
         bed=f"{RESULTS}/sample/bed.restart",
     output:
         **study_smk.outputs(SWEEP_RUNS, "penetration"),
@@ -86,9 +85,6 @@ rule sweep_penetration:
     params:
         stage="penetration",
         cfg=SWEEP_CFG,
-        runs=SWEEP_RUNS,
-        sample_dir=f"{RESULTS}/sample",
-        mesh_dir=SWEEP_MESHES,
     threads: RANKS
     script:
         "../sweep/scripts/stage.py"
@@ -98,7 +94,8 @@ rule sweep_burial:
     conda:
         "../envs/burrow.yaml"
     input:
-        **_sweep_inputs("burial"),
+        **SWEEP_INPUTS,
+        deck="liggghts_inputs/in.burial.liggghts",
         # push: the shape's own Set 1 end state; remove: the bed
         state=(f"{SWEEP_RUNS}/{{case}}/penetration/final.restart" if SWEEP_METHOD == "push"
                else f"{RESULTS}/sample/bed.restart"),
@@ -111,9 +108,6 @@ rule sweep_burial:
     params:
         stage="burial",
         cfg=SWEEP_CFG,
-        runs=SWEEP_RUNS,
-        sample_dir=f"{RESULTS}/sample",
-        mesh_dir=SWEEP_MESHES,
     threads: RANKS
     script:
         "../sweep/scripts/stage.py"
@@ -123,7 +117,8 @@ rule sweep_opening:
     conda:
         "../envs/burrow.yaml"
     input:
-        **_sweep_inputs("opening"),
+        **SWEEP_INPUTS,
+        deck="liggghts_inputs/in.opening.liggghts",
         state=f"{SWEEP_RUNS}/{{case}}/burial/final.restart",
     output:
         **study_smk.outputs(SWEEP_RUNS, "opening"),
@@ -134,9 +129,6 @@ rule sweep_opening:
     params:
         stage="opening",
         cfg=SWEEP_CFG,
-        runs=SWEEP_RUNS,
-        sample_dir=f"{RESULTS}/sample",
-        mesh_dir=SWEEP_MESHES,
     threads: RANKS
     script:
         "../sweep/scripts/stage.py"
@@ -146,7 +138,8 @@ rule sweep_uplift:
     conda:
         "../envs/burrow.yaml"
     input:
-        **_sweep_inputs("uplift"),
+        **SWEEP_INPUTS,
+        deck="liggghts_inputs/in.uplift.liggghts",
         state=f"{SWEEP_RUNS}/{{case}}/opening/final.restart",
     output:
         **study_smk.outputs(SWEEP_RUNS, "uplift"),
@@ -157,9 +150,6 @@ rule sweep_uplift:
     params:
         stage="uplift",
         cfg=SWEEP_CFG,
-        runs=SWEEP_RUNS,
-        sample_dir=f"{RESULTS}/sample",
-        mesh_dir=SWEEP_MESHES,
     threads: RANKS
     script:
         "../sweep/scripts/stage.py"

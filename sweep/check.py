@@ -9,12 +9,19 @@ the limit and the setting.
 """
 from __future__ import annotations
 
+import csv
+import io
 import math
+from pathlib import Path
 
 import numpy as np
 
+from burrow.liggghts import atomic_write_text
+from meshes import generate
 from meshes.profile import MM, Penetrator
 from study_runs.geometry import read_stl
+
+from . import shapes
 
 PARTS = ("shell", "foot")
 COLUMNS = ["shape", "part", "volume_cm3", "exact_volume_cm3", "volume_error_pct", "volume_error_limit_pct",
@@ -97,3 +104,25 @@ def check_shape(p: Penetrator, stl: dict, deviation_limit_m: float, max_volume_e
                      "volume_error_pct": err, "volume_error_limit_pct": vlim, "max_deviation_mm": dev / MM,
                      "deviation_limit_mm": deviation_limit_m / MM, "triangles": len(tri)})
     return rows
+
+
+def check_all(sweep_cfg: dict, meshes_cfg: dict, sample_cfg: dict, mesh_dir: str | Path, log=None) -> list[dict]:
+    """Check every shape of the sweep on its STL files in ``mesh_dir`` (the sweep's meshes)."""
+    m = generate.settings(meshes_cfg, sample_cfg)
+    rows = []
+    for name, p in shapes.shapes(sweep_cfg, m["tip_z_m"]).items():
+        stl = {part: Path(mesh_dir) / f"{name}_{part}.stl" for part in PARTS}
+        rows += check_shape(p, stl, generate.deviation_limit(m), sweep_cfg.get("max_volume_error_pct"))
+        if log:
+            log(f"{name}: " + "; ".join(f"{r['part']} volume {r['volume_error_pct']:+.3f} %, deviation "
+                                        f"{r['max_deviation_mm']:.4f} mm" for r in rows[-2:]))
+    return rows
+
+
+def write_rows(rows: list[dict], out: str | Path) -> None:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    atomic_write_text(out, buf.getvalue())
