@@ -38,7 +38,7 @@ from scipy.interpolate import PchipInterpolator
 from burrow.config import ConfigError
 
 MM = 1.0e-3
-SHAPES = ("cylinder", "spheroid", "waisted", "profile")
+SHAPES = ("cylinder", "spheroid", "profile", "waisted")
 INTERPOLATIONS = ("pchip", "linear")
 _KEYS = {"shape", "label", "w1_mm", "w2_mm", "w3_mm", "ls_mm", "lc_mm", "profile_mm", "interpolation"}
 # relative tolerance for "equal" lengths given twice (w1 = w3, ls = last profile z)

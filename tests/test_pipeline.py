@@ -13,7 +13,7 @@ from burrow import REPO
 from burrow import config as bconfig
 
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
-TARGETS = ["all", "engine", "meshes", "sample", "paper", "calibrate", "discrepancy", "bench", "report"]
+TARGETS = ["all", "engine", "meshes", "sample", "paper", "calibrate", "discrepancy", "bench", "report", "sweep"]
 
 
 def snakemake(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:

@@ -13,7 +13,7 @@ definitions:
     properties:
       shape:
         type: string
-        enum: [cylinder, spheroid, waisted, profile]
+        enum: [cylinder, spheroid, profile, waisted]
         description: >-
           cylinder: diameter w1_mm (w2_mm, w3_mm optional, must equal w1_mm);
           spheroid: prolate spheroid truncated at both ends, end diameters w1_mm = w3_mm,
