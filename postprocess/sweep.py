@@ -140,6 +140,11 @@ PANELS = [
     ("anchor_efficiency_N_per_J", "anchor efficiency |F$_s$| / work (N/J)"),
 ]
 
+# legend names of the panels with two curves
+LEGEND = {"expansion_force_at_12pct_N": "at 12 %", "expansion_force_at_20pct_N": "at 20 %",
+          "foot_force_before_opening_N": "before opening", "foot_force_after_opening_N": "after opening",
+          "shell_force_uplift_min_N": "minimum", "shell_force_uplift_stable_N": "stable"}
+
 
 def figure(table: pd.DataFrame, out, labels: Mapping[str, str] | None = None, dpi: int = 150,
            title: str = "") -> None:
@@ -160,7 +165,7 @@ def figure(table: pd.DataFrame, out, labels: Mapping[str, str] | None = None, dp
         for k, col in enumerate(cols):
             for angle, g in groups:
                 g = g.sort_values("w2_mm")
-                parts = [col.rsplit("_", 1)[0]] if len(cols) > 1 else []
+                parts = [LEGEND.get(col, col)] if len(cols) > 1 else []
                 if groups.ngroups > 1:
                     parts.append(f"foot {2 * angle:.3g} deg")
                 ax.plot(g["w2_mm"], g[col], marker="os"[k], ls="-" if k == 0 else "--", color=f"C{k}",
@@ -168,7 +173,7 @@ def figure(table: pd.DataFrame, out, labels: Mapping[str, str] | None = None, dp
             pcol = f"paper_{col}"
             if pcol in table:
                 ax.plot(paper["w2_mm"] + 0.35, paper[pcol], ls="none", marker="*", ms=11, color=f"C{k}",
-                        mec="k", label=f"paper: {col.rsplit('_', 1)[0]}")
+                        mec="k", label=f"paper, {LEGEND.get(col, col)}")
         for _, r in paper.iterrows():
             ax.axvline(r["w2_mm"], color="0.6", lw=0.8, ls=":")
         ax.axhline(0, color="0.8", lw=0.6)
