@@ -3,28 +3,27 @@
 # meshed like the cases, every mesh is checked against its exact profile before
 # any run, then each shape runs Set 2 (burial by sweep.burial_method, opening,
 # uplift) from the scale's one bed with the study's own driver. Runs in
-# results/{scale}/sweep/{method}/{shape}/{stage}/; the table and the figure in
-# results/{scale}/sweep/.
+# results/{scale}/sweep/{method}/{shape}/{stage}/, meshes and their checks in
+# results/{scale}/sweep/meshes/{shape}/; the table and the figure in results/{scale}/sweep/.
 from study_runs import smk as study_smk
 from sweep import shapes as sweep_shapes
 
 SWEEP_DIR = f"{RESULTS}/sweep"
-SWEEP_MESHES = f"{SWEEP_DIR}/meshes"
 SWEEP_METHOD = sweep_shapes.burial_method(CFG)
 SWEEP_RUNS = f"{SWEEP_DIR}/{SWEEP_METHOD}"
 # the study-run settings with the shapes as the cases and the sweep's burial method
 SWEEP_CFG = sweep_shapes.study_settings(CFG, study_smk.CFG_KEYS)
 SWEEP_SHAPES = list(SWEEP_CFG["cases"])
-
-
-# inputs of every sweep stage: the engine, the bed's report, the checked meshes, the driver
+# one folder per shape, and every job given only its own shape's settings: adding
+# a shape to sweep.w2_mm meshes and runs that shape, and reruns none of the others
+SWEEP_MESH = f"{SWEEP_DIR}/meshes/{{case}}"
 SWEEP_INPUTS = {
     "engine": ENGINE,
     "report": f"{RESULTS}/sample/sample_report.json",
-    "shell": f"{SWEEP_MESHES}/{{case}}_shell.stl",
-    "foot": f"{SWEEP_MESHES}/{{case}}_foot.stl",
-    "profile": f"{SWEEP_MESHES}/{{case}}_profile.csv",
-    "checked": f"{SWEEP_DIR}/shape_check.csv",
+    "shell": f"{SWEEP_MESH}/{{case}}_shell.stl",
+    "foot": f"{SWEEP_MESH}/{{case}}_foot.stl",
+    "profile": f"{SWEEP_MESH}/{{case}}_profile.csv",
+    "checked": f"{SWEEP_MESH}/shape_check.csv",
     "code": study_smk.inputs(RESULTS, ENGINE)["code"],
 }
 
@@ -35,17 +34,19 @@ rule sweep_meshes:
     input:
         code=["meshes/profile.py", "meshes/generate.py", "sweep/shapes.py"],
     output:
-        shells=expand(f"{SWEEP_MESHES}/{{case}}_shell.stl", case=SWEEP_SHAPES),
-        feet=expand(f"{SWEEP_MESHES}/{{case}}_foot.stl", case=SWEEP_SHAPES),
-        profiles=expand(f"{SWEEP_MESHES}/{{case}}_profile.csv", case=SWEEP_SHAPES),
-        report=f"{SWEEP_MESHES}/mesh_report.csv",
-        figure=f"{SWEEP_MESHES}/profiles.png",
+        shell=f"{SWEEP_MESH}/{{case}}_shell.stl",
+        foot=f"{SWEEP_MESH}/{{case}}_foot.stl",
+        profile=f"{SWEEP_MESH}/{{case}}_profile.csv",
+        report=f"{SWEEP_MESH}/mesh_report.csv",
+        figure=f"{SWEEP_MESH}/profiles.png",
+    wildcard_constraints:
+        case="|".join(SWEEP_SHAPES),
     params:
-        cases=SWEEP_CFG["cases"],
+        cases=lambda w: sweep_shapes.one_shape(SWEEP_CFG, w.case)["cases"],
         meshes=CFG["meshes"],
         sample=CFG["sample"],
     log:
-        f"{SWEEP_MESHES}/mesh_penetrators.log",
+        f"{SWEEP_MESH}/mesh_penetrators.log",
     script:
         "../meshes/build.py"
 
@@ -54,17 +55,20 @@ rule sweep_shape_check:
     conda:
         "../envs/burrow.yaml"
     input:
-        report=rules.sweep_meshes.output.report,
-        meshes=[rules.sweep_meshes.output.shells, rules.sweep_meshes.output.feet],
+        shell=rules.sweep_meshes.output.shell,
+        foot=rules.sweep_meshes.output.foot,
         code=["sweep/check.py", "sweep/shapes.py"],
     output:
-        f"{SWEEP_DIR}/shape_check.csv",
+        f"{SWEEP_MESH}/shape_check.csv",
+    wildcard_constraints:
+        case="|".join(SWEEP_SHAPES),
     params:
-        sweep=CFG["sweep"],
+        shape=lambda w: SWEEP_CFG["cases"][w.case],
+        max_volume_error_pct=CFG["sweep"]["max_volume_error_pct"],
         meshes=CFG["meshes"],
         sample=CFG["sample"],
     log:
-        f"{SWEEP_DIR}/logs/shape_check.log",
+        f"{SWEEP_MESH}/shape_check.log",
     script:
         "../sweep/scripts/check_shapes.py"
 
@@ -84,7 +88,7 @@ rule sweep_penetration:
         case="|".join(SWEEP_SHAPES),
     params:
         stage="penetration",
-        cfg=SWEEP_CFG,
+        cfg=lambda w: sweep_shapes.one_shape(SWEEP_CFG, w.case),
     threads: RANKS
     script:
         "../sweep/scripts/stage.py"
@@ -107,7 +111,7 @@ rule sweep_burial:
         case="|".join(SWEEP_SHAPES),
     params:
         stage="burial",
-        cfg=SWEEP_CFG,
+        cfg=lambda w: sweep_shapes.one_shape(SWEEP_CFG, w.case),
     threads: RANKS
     script:
         "../sweep/scripts/stage.py"
@@ -128,7 +132,7 @@ rule sweep_opening:
         case="|".join(SWEEP_SHAPES),
     params:
         stage="opening",
-        cfg=SWEEP_CFG,
+        cfg=lambda w: sweep_shapes.one_shape(SWEEP_CFG, w.case),
     threads: RANKS
     script:
         "../sweep/scripts/stage.py"
@@ -149,7 +153,7 @@ rule sweep_uplift:
         case="|".join(SWEEP_SHAPES),
     params:
         stage="uplift",
-        cfg=SWEEP_CFG,
+        cfg=lambda w: sweep_shapes.one_shape(SWEEP_CFG, w.case),
     threads: RANKS
     script:
         "../sweep/scripts/stage.py"
@@ -161,7 +165,7 @@ rule sweep_summary:
     input:
         opening=[f"{SWEEP_RUNS}/{s}/opening/forces.csv" for s in SWEEP_SHAPES],
         uplift=[f"{SWEEP_RUNS}/{s}/uplift/forces.csv" for s in SWEEP_SHAPES],
-        checked=f"{SWEEP_DIR}/shape_check.csv",
+        checked=[f"{SWEEP_DIR}/meshes/{s}/shape_check.csv" for s in SWEEP_SHAPES],
         code=["postprocess/sweep.py", "postprocess/summary.py"],
     output:
         f"{SWEEP_DIR}/sweep_summary.csv",

@@ -95,6 +95,12 @@ def study_settings(cfg: dict, study_keys) -> dict:
     return out
 
 
+def one_shape(run_cfg: dict, name: str) -> dict:
+    """The study-run settings of one shape: its case entry only (so another shape's
+    settings are no parameter of its jobs)."""
+    return dict(run_cfg, cases={name: run_cfg["cases"][name]})
+
+
 @register_check
 def check_sweep(cfg: dict) -> None:
     """Every sweep shape is a valid shell, and the burial method is known (before any job)."""

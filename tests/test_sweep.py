@@ -14,8 +14,8 @@
   (opening at 5 cm/s for 0.05 s: the same 2.5 mm; about 60 s of CPU for the
   three): every row of the table complete and finite, volumes increasing with
   w2, the paper's values beside case 1 and case 2's rows, the figure written.
-* The Snakemake target's plan (dry run): one mesh job, one check, three jobs
-  per shape, no penetration with burial by removal.
+* The Snakemake target's plan (dry run): per shape a mesh job, a check and
+  three stage jobs (no penetration with burial by removal, one with pushing).
 """
 from __future__ import annotations
 
@@ -220,7 +220,7 @@ def test_sweep_target_plan():
                          cwd=REPO, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     counts = {k: int(v) for k, v in re.findall(r"^(sweep\w*)\s+(\d+)$", out.stdout + out.stderr, flags=re.M)}
-    assert counts == {"sweep_meshes": 1, "sweep_shape_check": 1, "sweep_burial": 3, "sweep_opening": 3,
+    assert counts == {"sweep_meshes": 3, "sweep_shape_check": 3, "sweep_burial": 3, "sweep_opening": 3,
                       "sweep_uplift": 3, "sweep_summary": 1, "sweep_figure": 1, "sweep": 1}
     # burial by pushing: a Set 1 penetration per shape first
     out = subprocess.run([str(snake), "-n", "-F", "--quiet", "rules", "--config", "scale=quick",
