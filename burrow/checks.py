@@ -18,6 +18,7 @@ from meshes import checks as _mesh_checks  # noqa: F401
 from discrepancy import checks as _discrepancy_checks  # noqa: F401
 from sample_prep import checks as _sample_checks  # noqa: F401
 from study_runs import checks as _study_checks  # noqa: F401
+from sweep import shapes as _sweep_checks  # noqa: F401
 
 #: every stage's cross-field checks, in registration order
 ALL = config.registered_checks()

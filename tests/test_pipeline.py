@@ -34,6 +34,8 @@ TARGETS = {
                     "discrepancy_report"},
     "bench": {"bench_engine", "bench_dump_reader", "bench_pipeline", "summary"},
     "report": {"report", "summary", "fig4"},
+    "sweep": {"sweep_meshes", "sweep_shape_check", "sweep_burial", "sweep_opening", "sweep_uplift", "sweep_summary",
+              "sweep_figure"},
 }
 # the rules that start LIGGGHTS, and the decks each runs
 SIMULATION_DECKS = {
@@ -46,6 +48,10 @@ SIMULATION_DECKS = {
     "discrepancy_design": {"in.triaxial.liggghts"},
     "discrepancy_verify": {"in.triaxial.liggghts"},
     "bench_engine": {"in.bench_bed.liggghts", "in.bench_run.liggghts"},
+    "sweep_penetration": {"in.penetration.liggghts"},
+    "sweep_burial": {"in.burial.liggghts"},
+    "sweep_opening": {"in.opening.liggghts"},
+    "sweep_uplift": {"in.uplift.liggghts"},
 }
 STUDY_RULES = TARGETS["all"] | {"all"}
 
