@@ -1,8 +1,10 @@
 # Burrowing-DEM study: the one configuration file.
 # Every key is documented (type, range, default, description) in config/schema/*.yaml;
-# override on the command line with `snakemake --config key=value`, e.g. scale=paper.
+# override on the command line with `snakemake --config key=value`, e.g. scale=paper, and a
+# nested key with set="KEY.PATH=VALUE ...", e.g. --config set="engine.mpi_ranks=4 contact.friction_deg=30".
 
 scale: quick
+results_root: results            # every output goes under it (tests use a temporary one)
 
 engine:
   binary: results/engine/liggghts
@@ -40,7 +42,7 @@ cases:
     ls_mm: 150
     lc_mm: 21.65
 
-# Penetrator STL meshes of each scale (results/{scale}/meshes/), sized to its grains
+# Penetrator STL meshes of each scale ({results_root}/{scale}/meshes/), sized to its grains
 meshes:
   smallest_particle_radius_mm: null   # null = the scale's smallest grain (PSD x factor, fines cut)
   max_deviation_fraction: 0.02        # mesh within 2 % of that radius of the exact surface
@@ -106,7 +108,7 @@ calibration:
 measured: leap
 discrepancy:
   preset: quick                  # triaxial model preset of every DEM run (calibration.presets)
-  cache_root: results/discrepancy/cache
+  cache_root: null               # null = {results_root}/discrepancy/cache
   seed: 1
   noise_seeds: [2, 3, 4, 5]      # the DEM's own spread: baseline at these extra packings
   baseline:                      # spheres with friction only; E* is refitted, the rest held
@@ -127,7 +129,7 @@ discrepancy:
 
 # Study runs (SPEC §5-§7, config/schema/study.yaml): Set 1 direct penetration;
 # Set 2 burial (placement), shell opening, shell uplift. Results in
-# results/{scale}/{case}/{penetration,burial,opening,uplift}/forces.csv
+# {results_root}/{scale}/{case}/{penetration,burial,opening,uplift}/forces.csv
 study:
   mass_scaling: 1                # extra density scaling of the study runs (1 = none, paper)
 penetration:
@@ -166,6 +168,19 @@ output:
   restart_interval_s: 0.05       # resume points
   frames: 4                      # intermediate particle frames per stage
   thermo_interval_s: 0.025
+
+# Shell-curvature sweep (issue 16, `snakemake --cores 2 sweep`, config/schema/sweep.yaml):
+# w1 = w3 = 25, ls = 150, the 60 deg foot; w2 > 25 spheroid (29 = case 2), 25 the
+# cylinder (case 1), < 25 waisted (the spheroid's arc mirrored). Set 2 per shape
+# from the one bed; results/{scale}/sweep/sweep_summary.csv and sweep.png.
+sweep:
+  w2_mm: [21, 23, 25, 27, 29, 31, 33]
+  w1_mm: 25
+  ls_mm: 150
+  foot_lc_mm: 21.65              # the paper's 60 deg foot
+  foot_half_angles_deg: null     # e.g. [20, 30, 40]: one shape per w2 and angle
+  burial_method: null            # null = burial.method (push | remove)
+  max_volume_error_pct: null     # null = 2 x deviation limit / smallest shell radius
 
 # Per-scale overrides, deep-merged over everything above.
 scales:

@@ -12,7 +12,7 @@ rule cycle_run:
     conda:
         "../envs/burrow.yaml"
     input:
-        **study_smk.inputs(RESULTS, ENGINE),
+        **study_smk.inputs(RESULTS, ENGINE, MESH_DIR),
         cycle_code=sorted(str(p) for p in Path("burrow_cycle").glob("*.py")),
         deck="liggghts_inputs/in.cycle.liggghts",
         state=f"{RESULTS}/{{case}}/burial/final.restart",

@@ -20,9 +20,8 @@ a temporary folder, and the tests check the mechanics on its files:
 """
 from __future__ import annotations
 
+import json
 import math
-import os
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -33,10 +32,10 @@ from burrow import config as burrow_config
 from burrow.config import ConfigError
 from postprocess import cycle as pcycle
 from burrow_cycle import driver as cycle
+from conftest import snakemake
 from study_runs import geometry as G
 
 ENGINE = REPO / "results" / "engine" / "liggghts"
-RESULTS = REPO / "results" / "quick"
 CASE = "case1"
 # 2 cycles of 0.08 s: radial phases 0.5 mm in 0.01 s, vertical ones 1 mm in 0.02 s (the
 # radial mover costs about 3 ms a step on the 8,000-triangle shell, so the radial phases are short)
@@ -56,13 +55,15 @@ def quick_cfg(**cycle_settings) -> dict:
 
 
 @pytest.fixture(scope="module")
-def burial():
-    need = [RESULTS / CASE / "burial" / "final.restart", RESULTS / CASE / "penetration" / "forces.csv"]
+def burial(results_root):
+    """<results root>/quick with case 1's Set 1 and burial (shared with the study tests)."""
+    res = results_root / "quick"
+    need = [res / CASE / "burial" / "final.restart", res / CASE / "penetration" / "forces.csv"]
     if not all(p.exists() for p in need):
-        snake = REPO / ".venv" / "bin" / "snakemake"
-        subprocess.run([str(snake), *[str(p.relative_to(REPO)) for p in need], "--cores", "1", "--nolock",
-                        "--rerun-triggers", "mtime", "--config", "scale=quick"], cwd=REPO, check=True)
-    return RESULTS
+        r = snakemake(results_root, *map(str, need), "--nolock", "--rerun-triggers", "mtime",
+                      "--config", "scale=quick", cores=1, timeout=3600)
+        assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return res
 
 
 @pytest.fixture(scope="module")
@@ -70,11 +71,12 @@ def run(burial, tmp_path_factory):
     cfg = quick_cfg(**SHORT)
     rundir = tmp_path_factory.mktemp("cycle") / CASE / "cycle"
     out = cycle.run(cfg, CASE, results=burial, rundir=rundir)
-    report = __import__("json").loads((rundir / "stage_report.json").read_text())
+    report = json.loads((rundir / "stage_report.json").read_text())
     rows = pcycle.write_summary(out, rundir / "stage_report.json", rundir / "cycle_summary.csv",
                                 burial / CASE / "penetration" / "forces.csv")
     pcycle.figure(out, rundir / "cycle.png", title=CASE)
-    return {"cfg": cfg, "dir": rundir, "forces": cycle.read_forces(out), "report": report, "summary": rows}
+    return {"cfg": cfg, "dir": rundir, "forces": cycle.read_forces(out), "report": report, "summary": rows,
+            "results": burial}
 
 
 def _nodes(path: Path) -> np.ndarray:
@@ -106,8 +108,8 @@ def test_radius_back_to_initial_after_closing(run):
         f = run["forces"]
         last = np.flatnonzero((f["cycle"] == ph["cycle"]) & (f["phase"] == ph["phase"]))[-1]
         dzs, dzf = f["shell_z_m"][last], f["foot_z_m"][last]
-        ds = _radius_change(shell, REPO / "results/quick/meshes" / f"{CASE}_shell.stl", dzs)
-        df = _radius_change(foot, REPO / "results/quick/meshes" / f"{CASE}_foot.stl", dzf)
+        ds = _radius_change(shell, run["results"] / "meshes" / f"{CASE}_shell.stl", dzs)
+        df = _radius_change(foot, run["results"] / "meshes" / f"{CASE}_foot.stl", dzf)
         if ph["phase"] == "shell_opens":
             assert np.abs(ds - a["shell_open_dr_m"]).max() < 1e-9
         if ph["phase"] == "foot_dilates":
@@ -170,7 +172,7 @@ def test_work_equals_the_integral_of_the_logged_force(run):
 def test_rerun_keeps_finished_phases(run):
     before = (run["dir"] / "forces.csv").read_text()
     stamps = {p: p.stat().st_mtime for p in (run["dir"] / "phases").glob("*/final.restart")}
-    cycle.run(run["cfg"], CASE, results=RESULTS, rundir=run["dir"])
+    cycle.run(run["cfg"], CASE, results=run["results"], rundir=run["dir"])
     assert (run["dir"] / "forces.csv").read_text() == before
     assert {p: p.stat().st_mtime for p in stamps} == stamps
 

@@ -15,12 +15,11 @@ Tolerances, and why:
   digits, so 1e-5 relative + 1e-6 N;
 - run-to-run reproducibility (serial, same inputs): identical to the printed
   10 digits (1e-9 relative + 1e-9 N): the same binary does the same arithmetic;
-- resume vs uninterrupted (a shortened opening, quasi-static): the rows before
-  the restart point identical; the first row after it within 1e-3 and every
-  later row within 2 % of the run's force scale (largest |force|). A LIGGGHTS
-  restart is not bit-exact: the neighbour and contact lists are rebuilt in
-  another order, so the force sums round differently and the granular dynamics
-  amplify that (the test prints the measured differences).
+- resume vs uninterrupted (a shortened opening killed past its first restart):
+  the rows before the restart identical, the state read back from it equal to
+  the printed digits; the first row after it within 1e-2, then RMS 5 % and any
+  row 10 % of the run's force scale (largest |force|), from measured 3.2e-3,
+  1.6 % and 5.2 %. A LIGGGHTS restart is not bit-exact (see the test).
 """
 from __future__ import annotations
 
@@ -39,10 +38,11 @@ from study_runs import forces as F
 from study_runs import geometry as G
 from study_runs import stages
 
+from conftest import snakemake
+
 ENGINE = REPO / "results" / "engine" / "liggghts"
-# the quick bed and the meshes of the pipeline (another bed: BURROW_STUDY_SAMPLE=<folder>)
-SAMPLE = Path(os.environ.get("BURROW_STUDY_SAMPLE", REPO / "results" / "quick" / "sample"))
-MESHES = Path(os.environ.get("BURROW_STUDY_MESHES", REPO / "results" / "quick" / "meshes"))
+# the quick bed and the meshes of the pipeline, made in the session's temporary
+# results root (another bed: BURROW_STUDY_SAMPLE=<folder>, BURROW_STUDY_MESHES=<folder>)
 CASE = "case1"
 
 engine = [
@@ -58,48 +58,48 @@ def quick_cfg(**sections) -> dict:
     return burrow_config.resolve(raw)
 
 
-MESH_FILES = [MESHES / f"{CASE}_shell.stl", MESHES / f"{CASE}_foot.stl", MESHES / f"{CASE}_profile.csv"]
-
-
-def _ensure(paths) -> None:
-    """Make the missing inputs (quick bed, meshes) with Snakemake."""
+def _ensure(results_root: Path, paths) -> None:
+    """Make the missing inputs (quick bed, meshes) with Snakemake, under the results root."""
     need = [p for p in paths if not p.exists()]
     if need:
-        snake = REPO / ".venv" / "bin" / "snakemake"
-        subprocess.run([str(snake), *[str(p.relative_to(REPO)) for p in need], "--cores", "1", "--nolock",
-                        "--config", "scale=quick"], cwd=REPO, check=True)
+        r = snakemake(results_root, *[str(p) for p in need], "--nolock", "--config", "scale=quick",
+                      cores=1, timeout=1800)
+        assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
 
 
 @pytest.fixture(scope="session")
-def meshes():
-    _ensure(MESH_FILES)
-    return MESHES
+def meshes(results_root):
+    mesh_dir = Path(os.environ.get("BURROW_STUDY_MESHES", results_root / "quick" / "meshes"))
+    _ensure(results_root, [mesh_dir / f"{CASE}_shell.stl", mesh_dir / f"{CASE}_foot.stl",
+                           mesh_dir / f"{CASE}_profile.csv"])
+    return mesh_dir
 
 
 @pytest.fixture(scope="session")
-def inputs(meshes):
+def inputs(meshes, results_root):
     if not ENGINE.exists():
         pytest.skip("engine not built")
-    _ensure([SAMPLE / "bed.restart", SAMPLE / "sample_report.json"])
-    return {"sample_dir": SAMPLE, "mesh_dir": meshes}
+    sample = Path(os.environ.get("BURROW_STUDY_SAMPLE", results_root / "quick" / "sample"))
+    _ensure(results_root, [sample / "bed.restart", sample / "sample_report.json"])
+    return {"sample_dir": sample, "mesh_dir": meshes}
 
 
 @pytest.fixture(scope="session")
-def quick_study(inputs):
-    """The quick study of case 1 as the pipeline makes it (results/quick/case1/...):
+def quick_study(inputs, results_root):
+    """The quick study of case 1 as the pipeline makes it (<results root>/quick/case1/...):
     Snakemake runs the stages that are missing or out of date (nothing when the
     pipeline already ran), then the tests read its files: {stage: forces.csv columns}."""
     cfg = quick_cfg()
-    res = REPO / "results" / "quick"
-    targets = [f"results/quick/{CASE}/{stage}/forces.csv" for stage in stages.STAGES]
+    res = results_root / "quick"
     if "BURROW_STUDY_SAMPLE" in os.environ:      # another bed: run the driver into a scratch folder
         res = Path(os.environ.get("BURROW_STUDY_RESULTS", "/tmp/burrow_study_test")) / "quick"
         for stage in stages.STAGES:
             stages.run(cfg, stage, CASE, results=res, **inputs)
     else:
-        snake = REPO / ".venv" / "bin" / "snakemake"
-        subprocess.run([str(snake), *targets, "--cores", "1", "--nolock", "--rerun-triggers", "mtime",
-                        "--config", "scale=quick"], cwd=REPO, check=True)
+        targets = [str(res / CASE / stage / "forces.csv") for stage in stages.STAGES]
+        r = snakemake(results_root, *targets, "--nolock", "--rerun-triggers", "mtime", "--config", "scale=quick",
+                      cores=1, timeout=3600)
+        assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     out = {stage: F.read_csv(res / CASE / stage / "forces.csv") for stage in stages.STAGES}
     out["dir"] = res / CASE
     out["cfg"] = cfg
@@ -132,7 +132,7 @@ def test_merge_of_attempts_drops_redone_steps():
 
 
 def test_outward_normals_and_opening_of_the_meshes(meshes):
-    shell = G.read_stl(MESHES / f"{CASE}_shell.stl")
+    shell = G.read_stl(meshes / f"{CASE}_shell.stl")
     n = G.outward_normals(shell)
     c = shell.mean(axis=1)
     side = np.abs(n[:, 2]) < 0.5
@@ -162,7 +162,40 @@ def test_bad_settings_fail_before_any_run(inputs, tmp_path):
     cfg = quick_cfg(burial={"method": "push", "tip_depth_m": 0.0123})
     with pytest.raises(ConfigError, match="burial.tip_depth_m"):
         stages.plan(cfg, "burial", CASE, results=tmp_path, **inputs)
-    assert not any(tmp_path.rglob("*.restart"))
+    # run() refuses it too, before it makes a run folder or starts the engine
+    with pytest.raises(ConfigError, match="burial.tip_depth_m"):
+        stages.run(cfg, "burial", CASE, results=tmp_path, **inputs)
+    assert not (tmp_path / CASE).exists()
+
+
+def test_resume_takes_only_a_whole_restart(tmp_path):
+    """A run killed while LIGGGHTS wrote its newest periodic restart leaves it partial:
+    the resume takes the newest restart the run is known to have gone past."""
+    import json
+
+    rundir = tmp_path / "opening"
+    (rundir / "restart").mkdir(parents=True)
+    assert stages.latest_restart(rundir, "opening") is None
+    for step in (200, 400, 600):
+        (rundir / "restart" / f"opening.{step}.restart").write_bytes(b"x")
+    row = lambda step: " ".join([str(step)] + ["0.0"] * len(F.RAW_COLUMNS))  # noqa: E731
+    # killed: force rows up to step 600 (the row of 600 comes before its restart), no wall time
+    (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 601, 100)) + "\n" + row(700)[:5])
+    attempts = {"fingerprint": "f", "attempts": [{"part": 0, "start_step": 0, "stop_at_s": None}]}
+    (rundir / "restart" / "attempts.json").write_text(json.dumps(attempts))
+    assert stages.latest_restart(rundir, "opening")[0] == 400
+    # the partial row of step 700 was being written: the run went past 600
+    (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 701, 100)) + "\n")
+    assert stages.latest_restart(rundir, "opening")[0] == 600
+    # and a partial last row is not read as data
+    assert F.read_raw(rundir / "forces_raw.0.txt")[-1, 0] == 700
+    (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 701, 100)) + "\n" + row(800)[:9])
+    assert F.read_raw(rundir / "forces_raw.0.txt")[-1, 0] == 700
+    # an attempt that ended by itself (stop_at_s) closed every restart it wrote
+    (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 601, 100)) + "\n")
+    attempts["attempts"][0]["wall_s"] = 1.0
+    (rundir / "restart" / "attempts.json").write_text(json.dumps(attempts))
+    assert stages.latest_restart(rundir, "opening")[0] == 600
 
 
 # --------------------------------------------------------------------------- engine runs
@@ -220,7 +253,7 @@ def test_tip_resistance_grows_with_depth(quick_study):
     inside = depth > 0.01   # past the first particle layers
     slope = np.polyfit(depth[inside], f["tip_resistance_kPa"][inside], 1)[0]
     assert slope > 0
-    w3 = G.bottom_diameter(MESHES / f"{CASE}_profile.csv")
+    w3 = G.bottom_diameter(quick_study["dir"].parent / "meshes" / f"{CASE}_profile.csv")
     assert np.allclose(f["tip_resistance_kPa"], f["foot_force_N"] / (math.pi * w3 ** 2 / 4) / 1000)
     assert f["displacement_m"][-1] == pytest.approx(quick_study["cfg"]["penetration"]["speed_m_s"] * f["time_s"][-1])
 
@@ -267,7 +300,7 @@ def test_wished_in_place_burial_removes_every_overlap(inputs, tmp_path):
     assert walls[0].shape[0] == 0
     assert __import__("json").loads((d / "stage_report.json").read_text())["particles_removed"] > 0
     foot = G.read_stl(d / "foot_end.stl")
-    report = __import__("json").loads((SAMPLE / "sample_report.json").read_text())
+    report = __import__("json").loads((inputs["sample_dir"] / "sample_report.json").read_text())
     assert foot[..., 2].min() == pytest.approx(report["surface_z_m"] - 0.03, abs=1e-9)
 
 
@@ -285,52 +318,139 @@ def test_runs_are_reproducible(inputs, tmp_path):
         assert np.allclose(a[col], b[col], rtol=1e-9, atol=1e-9), col
 
 
-RESUME_TOL = 0.02     # of the run's force scale, at every row after the resume point
-RESUME_FIRST_TOL = 1e-3   # the first output row after it (the restart reproduces the state)
+RESUME_SHORT = 0.02                  # s of opening in the resume test
+RESUME_RESTART = 0.01                # s between its restarts
+# of the run's force scale (its largest |force|); see the test's docstring
+RESUME_FIRST_TOL = 0.01              # the first row after the resume point (27 steps)
+RESUME_RMS_TOL = 0.05                # RMS over the rows after it
+RESUME_MAX_TOL = 0.10                # any row after it
+# a wished-in-place burial 10 cm deep (no Set 1 needed) and a fast opening (10 cm/s),
+# so that the shell has contacts by the first restart
+RESUME_CFG = {"burial": {"method": "remove", "tip_depth_m": 0.1, "settle_s": 0.005, "relax_s": 0.005},
+              "opening": {"rate_m_s": 0.1},
+              # force rows every 0.5 ms (about 27 steps): the first steps after the restart are seen
+              "output": {"restart_interval_s": RESUME_RESTART, "force_interval_s": 0.0005}}
 
 
-def _opening_from_burial(quick_study, root: Path) -> None:
-    """A scratch results folder whose case1/burial holds the pipeline's burial state."""
-    for stage, names in (("burial", ("final.restart", "stage_report.json")), ("penetration", ("stage_report.json",))):
-        d = root / CASE / stage
-        d.mkdir(parents=True, exist_ok=True)
-        for n in names:
-            (d / n).write_bytes((quick_study["dir"] / stage / n).read_bytes())
+def _killed_stage(stage: str, results: Path, sample_dir: Path, mesh_dir: Path, timeout: float = 300) -> None:
+    """Run one stage in its own process group and kill it (SIGKILL, engine included)
+    once it is known to have gone past its first periodic restart."""
+    import json
+    import signal
+    import sys
+    import time
+
+    code = ("import json, sys, yaml\n"
+            "from burrow import config as c\n"
+            "from study_runs import stages\n"
+            "raw = c.deep_merge(yaml.safe_load(open('config/config.yaml')), {'scale': 'quick'})\n"
+            "cfg = c.resolve(c.deep_merge(raw, json.loads(sys.argv[1])))\n"
+            f"stages.run(cfg, {stage!r}, {CASE!r}, results=sys.argv[2], duration_s={RESUME_SHORT!r}, "
+            "sample_dir=sys.argv[3], mesh_dir=sys.argv[4])\n")
+    rundir = results / CASE / stage
+    proc = subprocess.Popen([sys.executable, "-c", code, json.dumps(RESUME_CFG), str(results), str(sample_dir),
+                             str(mesh_dir)], cwd=REPO, start_new_session=True)
+    t0 = time.time()
+    try:
+        while True:
+            assert proc.poll() is None, "the stage ended before it could be interrupted"
+            assert time.time() - t0 < timeout
+            if stages.latest_restart(rundir, stage) is not None:   # a restart the run went past
+                return
+            time.sleep(0.05)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+
+
+def _frame(path: Path) -> np.ndarray:
+    rows = [ln.split() for ln in path.read_text().splitlines()[9:]]
+    a = np.array(rows, dtype=float)
+    return a[np.argsort(a[:, 0])]
 
 
 @pytest.mark.engine
 @pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
-def test_interrupted_run_resumes_from_its_restart(quick_study, inputs, tmp_path):
-    """A shortened opening (0.04 s) interrupted at 0.03 s resumes from its 0.02 s
-    restart and ends with the uninterrupted run's forces. The opening is used
-    because its contact network is confined and quasi-static; a restart is not
-    bit-exact in LIGGGHTS (neighbour lists and contact lists are rebuilt in
-    another order, so the sums round differently), and in the sparse contacts of
-    the quick bed's direct penetration single-grain impacts amplify that
-    round-off into different force histories within milliseconds."""
-    cfg = quick_cfg(output={"restart_interval_s": 0.02})
-    kw = dict(duration_s=0.04, **inputs)
-    _opening_from_burial(quick_study, tmp_path / "full")
-    _opening_from_burial(quick_study, tmp_path / "cut")
-    full = F.read_csv(stages.run(cfg, "opening", CASE, results=tmp_path / "full", **kw))
-    res = tmp_path / "cut"
-    assert stages.run(cfg, "opening", CASE, results=res, stop_at_s=0.03, **kw) is None
-    rundir = res / CASE / "opening"
+def test_killed_stage_resumes_from_its_restart(inputs, tmp_path):
+    """A shortened opening (0.02 s at 10 cm/s, restarts every 0.01 s, from a
+    wished-in-place burial) killed once it went past its first restart resumes from it.
+
+    Exact where it must be: the rows before the restart are the killed attempt's
+    own; every particle's position, velocity and displacement right after the
+    read-back (the frame the resumed attempt writes at its first step) equal the
+    uninterrupted run's frame at that step to the dump's 6 printed digits; the
+    wall contacts there (positions and forces, 10 printed digits) too.
+    Not exact after it, measured (2,000-grain quick bed, serial): 27 steps after
+    the restart F_s differs by 3.2e-3 and F_exp by 2e-4 of their force scale (the
+    largest |force|); over the next 0.01 s the RMS difference is 1.6 % (F_s) and
+    0.5 % (F_exp), the largest 5.2 % and 1.4 %. Reading a restart rebuilds the
+    neighbour and contact lists, so the sums round differently and the granular
+    dynamics amplify it; a 3e-3 difference after 27 steps is more than round-off
+    alone would give, so some contact state may not survive the restart either
+    (not located). Tolerances: the first row 1e-2 (3 x measured), then RMS 5 %
+    and any row 10 % (the shell force rests on 9-19 grain contacts at 10 cm/s and
+    jumps by half its scale from one 0.5 ms row to the next, so one contact
+    arriving a step earlier moves a row by several %; issue 12 measured 4.6 % at
+    0.15 s after a resume at 1 cm/s). The lead's seed-to-seed spread of the
+    regression quantities is the yardstick for longer runs. The test prints the
+    measured differences."""
+    import json
+
+    cfg = quick_cfg(**RESUME_CFG)
+    full_res, cut_res = tmp_path / "full", tmp_path / "cut"
+    stages.run(cfg, "burial", CASE, results=full_res, **inputs)
+    (cut_res / CASE / "burial").mkdir(parents=True)
+    for name in ("final.restart", "stage_report.json"):
+        (cut_res / CASE / "burial" / name).write_bytes((full_res / CASE / "burial" / name).read_bytes())
+    kw = dict(duration_s=RESUME_SHORT, **inputs)
+    full = F.read_csv(stages.run(cfg, "opening", CASE, results=full_res, **kw))
+
+    _killed_stage("opening", cut_res, inputs["sample_dir"], inputs["mesh_dir"])
+    rundir = cut_res / CASE / "opening"
     assert not (rundir / "forces.csv").exists()
-    dt = stages.plan(cfg, "opening", CASE, results=res, **kw).variables["dt"]
-    assert stages.latest_restart(rundir, "opening")[0] == round(0.02 / dt)
-    cut = F.read_csv(stages.run(cfg, "opening", CASE, results=res, **kw))
-    state = __import__("json").loads((rundir / "stage_report.json").read_text())
-    assert [a["start_step"] > 0 for a in state["attempts"]] == [False, True]
+    p = stages.plan(cfg, "opening", CASE, results=cut_res, **kw)
+    dt, n_out = p.variables["dt"], p.meta["steps_per_output"]
+    step_r = stages.latest_restart(rundir, "opening")[0]
+    assert 0 < step_r < p.meta["steps"] and step_r % round(RESUME_RESTART / dt) == 0
+    cut = F.read_csv(stages.run(cfg, "opening", CASE, results=cut_res, **kw))
+    attempts = json.loads((rundir / "stage_report.json").read_text())["attempts"]
+    assert [a["start_step"] for a in attempts] == [0, step_r]
+    assert "wall_s" not in attempts[0]               # the first attempt was killed
     assert np.array_equal(full["time_s"], cut["time_s"])
-    before = full["time_s"] <= 0.02 + 1e-12
+
+    # the state read back from the restart
+    a = _frame(full_res / CASE / "opening" / "frames" / f"particles.{step_r}.dump")
+    b = _frame(rundir / "frames" / f"particles.{step_r}.dump")
+    cols = {"x": 2, "vx": 5, "disp": 12}
+    assert a.shape == b.shape and np.array_equal(a[:, 0], b[:, 0])
+    for name, j in cols.items():
+        block = slice(j, j + 3)
+        scale = np.max(np.abs(a[:, block]))
+        assert np.allclose(a[:, block], b[:, block], rtol=1e-5, atol=1e-5 * scale), name
+    wa = F.read_local_dump(full_res / CASE / "opening" / "wall_contacts.0.dump")[step_r]
+    wb = F.read_local_dump(rundir / "wall_contacts.1.dump")[step_r]
+    order = lambda w: w[np.lexsort((w[:, 7], w[:, 6], w[:, 8]))]  # noqa: E731  (atom, mesh, triangle)
+    wa, wb = order(wa), order(wb)
+    assert wa.shape[0] > 0, "no wall contact at the restart: nothing to compare"
+    assert wa.shape == wb.shape and np.array_equal(wa[:, 6:9], wb[:, 6:9])
+    fscale = max(np.max(np.abs(wa[:, 9:12])), 1e-12)
+    assert np.allclose(wa[:, :6], wb[:, :6], rtol=1e-9, atol=1e-12)
+    assert np.allclose(wa[:, 9:], wb[:, 9:], rtol=1e-8, atol=1e-8 * fscale)
+
+    t_r = step_r * dt
+    before = full["time_s"] <= t_r + 1e-12
     after = ~before
     first = np.argmax(after)
+    assert round(full["time_s"][first] / dt) == step_r + n_out
+    assert np.max(np.abs(full["expansion_force_N"])) > 0
     for col in ("foot_force_N", "shell_force_N", "expansion_force_N"):
         scale = max(np.max(np.abs(full[col])), 1e-9)
         diff = np.abs(full[col] - cut[col])
-        print(f"resume_vs_uninterrupted {col}: scale {scale:.4g} N, first row after resume "
-              f"{diff[first] / scale:.2e}, max {np.max(diff[after]) / scale:.2e}, end {diff[-1] / scale:.2e}")
+        rows = " ".join(f"{x:.1e}" for x in diff[first:first + 8] / scale)
+        print(f"resume_vs_uninterrupted {col}: scale {scale:.4g} N, rows after the resume [{rows}], "
+              f"max {np.max(diff[after]) / scale:.2e}, end {diff[-1] / scale:.2e}")
         assert np.array_equal(full[col][before], cut[col][before]), col   # the first attempt's rows
         assert diff[first] <= RESUME_FIRST_TOL * scale, col
-        assert np.max(diff[after]) <= RESUME_TOL * scale, col
+        assert np.sqrt(np.mean(diff[after] ** 2)) <= RESUME_RMS_TOL * scale, col
+        assert np.max(diff[after]) <= RESUME_MAX_TOL * scale, col

@@ -9,6 +9,14 @@ properties:
       Named preset of the whole study. quick = a few thousand particles, for CI
       (minutes); medium = tens of thousands; paper = the paper's 343,125 particles.
       The preset's values come from `scales.<scale>` and override the base values.
+  results_root:
+    type: string
+    minLength: 1
+    default: results
+    description: >-
+      Folder of every output of the pipeline (relative to the repository, or absolute):
+      {results_root}/{scale}/ for the study, {results_root}/meshes, calibration, discrepancy,
+      bench. The engine is not under it: it lives where engine.binary says.
   scales:
     type: object
     description: Per-scale overrides, deep-merged over the base configuration.
@@ -22,18 +30,23 @@ properties:
       binary:
         type: string
         default: results/engine/liggghts
-        description: The LIGGGHTS binary built by the `engine` target (relative to the repository).
+        description: >-
+          The LIGGGHTS binary every simulation job runs and the `engine` target builds
+          (relative to the repository, or absolute).
       mpi_ranks:
         type: integer
         minimum: 1
         maximum: 4096
         default: 1
-        description: MPI ranks per simulation job (mpirun -np); also the rule's thread count.
+        description: >-
+          MPI ranks of every simulation (bed preparation, study stages, triaxial runs of the
+          calibration and discrepancy stages; mpirun -np); also a simulation rule's thread count.
+          More ranks than the job's cores is refused (mpirun is never asked to oversubscribe).
   contact:
     type: object
     default: {}
     additionalProperties: false
-    description: PFC linear contact law with rolling resistance (model pfc/linear + rolling_friction epsd2).
+    description: PFC linear contact law with PFC's rolling resistance (model pfc/linear + rolling_friction rrlinear; equations in custom_models/README.md, numbers in burrow/contact.py).
     properties:
       effective_modulus_Pa:
         type: number
@@ -66,12 +79,20 @@ properties:
         maximum: 89
         default: 27
         description: Particle-penetrator (and chamber wall) friction angle (deg); the paper does not give one, so it defaults to the interparticle value.
+      rolling_model:
+        type: string
+        enum: [rrlinear, epsd2, "off"]
+        default: rrlinear
+        description: >-
+          Rolling resistance model of every deck (sample, study, triaxial): rrlinear = PFC's (the
+          project's, custom_models/README.md), epsd2 = stock LIGGGHTS (its stored moment is not kept
+          in the contact plane), off = none.
       rolling_friction:
         type: number
         minimum: 0
         maximum: 10
         default: 0.7
-        description: Rolling resistance coefficient mu_r (moment cap mu_r Rbar |Fn|); paper 0.7.
+        description: Rolling resistance coefficient mu_r (moment cap mu_r Rbar kn delta, the linear normal force); paper 0.7.
       normal_damping_ratio:
         type: number
         minimum: 0
@@ -95,4 +116,4 @@ properties:
         exclusiveMinimum: 0
         maximum: 0.5
         default: 0.2
-        description: Timestep as a fraction of the critical step sqrt(m_min / kn_max) of the smallest particle.
+        description: "Timestep as a fraction of sqrt(m_min / k): the lightest grain against its stiffest contact, k = max(kn, ks) of its wall contact (kn = pi r_min E*), at the density the engine integrates with (burrow.contact.timestep)."
