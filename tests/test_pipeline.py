@@ -34,6 +34,7 @@ TARGETS = {
                     "discrepancy_report"},
     "bench": {"bench_engine", "bench_dump_reader", "bench_pipeline", "summary"},
     "report": {"report", "summary", "fig4"},
+    "cycle": {"cycle_run", "cycle_summary", "cycle_figure", "burial"},
     "sweep": {"sweep_meshes", "sweep_shape_check", "sweep_burial", "sweep_opening", "sweep_uplift", "sweep_summary",
               "sweep_figure"},
 }
@@ -48,6 +49,7 @@ SIMULATION_DECKS = {
     "discrepancy_design": {"in.triaxial.liggghts"},
     "discrepancy_verify": {"in.triaxial.liggghts"},
     "bench_engine": {"in.bench_bed.liggghts", "in.bench_run.liggghts"},
+    "cycle_run": {"in.cycle.liggghts"},
     "sweep_penetration": {"in.penetration.liggghts"},
     "sweep_burial": {"in.burial.liggghts"},
     "sweep_opening": {"in.opening.liggghts"},
@@ -122,7 +124,7 @@ def simulation_jobs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("sim")
     engine = tmp / "my_engine" / "liggghts"
     jobs = []
-    for target in ("all", "calibrate", "discrepancy", "bench_engine"):
+    for target in ("all", "calibrate", "discrepancy", "bench_engine", "sweep", "cycle"):
         jobs += dry(tmp / "results", target, "--config", f"set=engine.binary={engine} engine.mpi_ranks=2", cores=4)
     return engine, jobs
 
