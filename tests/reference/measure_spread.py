@@ -20,7 +20,8 @@ Then, per (case, quantity):
   spread exceeds its own |mean| cannot be checked honestly and is left out).
 
 and, per quantity, the ordering of the cases (case1 < case2 or >) where it
-holds on every seed (``quick_orderings.csv``). The reference itself
+holds on every seed by more than either case's own seed-to-seed standard
+deviation (``quick_orderings.csv``). The reference itself
 (``quick_summary.csv``) is the first seed's summary (the configured default).
 """
 from __future__ import annotations
@@ -104,7 +105,10 @@ def orderings(tables: dict[int, pd.DataFrame], cases=("case1", "case2")) -> pd.D
             vb = t[(t["case"] == b) & (t["quantity"] == q)]["value"]
             diffs.append(float(va.iloc[0]) - float(vb.iloc[0]) if len(va) and len(vb) else np.nan)
         d = np.array(diffs)
-        if np.all(np.isfinite(d)) and (np.all(d < 0) or np.all(d > 0)):
+        # each case's own seed-to-seed sd: an ordering closer than that is luck, not a finding
+        sd = max(float(np.std([float(t[(t["case"] == c) & (t["quantity"] == q)]["value"].iloc[0])
+                               for t in tables.values()], ddof=1)) for c in cases) if np.all(np.isfinite(d)) else 0
+        if np.all(np.isfinite(d)) and (np.all(d < 0) or np.all(d > 0)) and np.min(np.abs(d)) > sd:
             rows.append({"quantity": q, "smaller": a if d[0] < 0 else b, "larger": b if d[0] < 0 else a,
                          "min_gap": float(np.min(np.abs(d)))})
     return pd.DataFrame(rows, columns=["quantity", "smaller", "larger", "min_gap"])
