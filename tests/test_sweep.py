@@ -187,8 +187,13 @@ def test_three_shapes_give_complete_rows(quick_bed, three_meshes, tmp_path):
     assert list(table["paper_case"]) == ["", "case1", "case2"]
     assert set(table["burial_method"]) == {"remove"}
     for col in pp_sweep.COLUMNS:
-        if col not in ("shape", "kind", "paper_case", "burial_method"):
+        if col not in ("shape", "kind", "paper_case", "burial_method", "uplift_displacement_first_negative_mm"):
             assert np.all(np.isfinite(table[col].to_numpy(dtype=float))), col
+    # F_s turns negative (a finite displacement) exactly on the rows whose F_s is ever negative;
+    # at the quick scale a shortened uplift often meets no grain that pulls it down (empty, as documented)
+    first = table["uplift_displacement_first_negative_mm"].to_numpy(dtype=float)
+    ever_negative = table["shell_force_uplift_min_N"].to_numpy(dtype=float) < 0
+    assert np.array_equal(np.isfinite(first), ever_negative), (first, table["shell_force_uplift_min_N"].tolist())
     assert np.all(np.diff(table["shell_volume_cm3"]) > 0)
     assert np.all(np.diff(table["lateral_area_cm2"]) > 0)
     assert np.all(table["expansion_work_J"] > 0)
