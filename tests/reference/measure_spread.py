@@ -63,8 +63,6 @@ def run_seed(seed: int, cores: int) -> pd.DataFrame:
         work = Path(tmp)
         repo_copy(work)
         env = dict(os.environ, PYTHONPATH=str(work))
-        if (REPO.parent / "shared").exists():          # data outside the clone (older checkouts)
-            env.setdefault("BURROW_SHARED", str(REPO.parent / "shared"))
         log = SPREAD_DIR / f"seed{seed}.log"
         with open(log, "w") as fh:
             subprocess.run([str(snake), "--cores", str(cores), "--config", "scale=quick", f"sample={{seed: {seed}}}",
