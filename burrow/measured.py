@@ -8,7 +8,9 @@ column                    meaning
 ========================  =====================================================
 ``test``                  name of the test (one curve); any non-empty string
 ``sigma3_kPa``            effective confining (cell) stress of that test, kPa,
-                          constant within a test, > 0
+                          > 0; constant, or logged row by row (the test is
+                          taken at its median if the spread (max - min) /
+                          median is at most ``sigma3_max_spread``, 5 %)
 ``axial_strain``          axial strain, fraction (not %), compression positive
 ``volumetric_strain``     volumetric strain, fraction, **contraction positive**
                           (soil-mechanics sign; dilation is negative)
@@ -46,6 +48,9 @@ import pandas as pd
 
 from . import DATA
 
+#: largest accepted (max - min) / median of a test's row-by-row sigma3_kPa
+SIGMA3_MAX_SPREAD = 0.05
+
 TIDY_COLUMNS = ("test", "sigma3_kPa", "axial_strain", "volumetric_strain", "deviator_kPa")
 LEAP_DIR = DATA / "ottawa_f65_leap2015" / "raw"
 _LEAP_NAME = re.compile(r"ottawa_f65_(?P<mode>TC|TE)_e(?P<e>\d{3})_s(?P<s>\d+)$")
@@ -55,8 +60,15 @@ class MeasuredDataError(ValueError):
     """Measured data that cannot be used: the message names the column and the row."""
 
 
-def validate_tidy(df: pd.DataFrame, source: str = "measured data") -> pd.DataFrame:
-    """Check a tidy table and return it with numeric columns as floats."""
+def validate_tidy(df: pd.DataFrame, source: str = "measured data",
+                  sigma3_max_spread: float = SIGMA3_MAX_SPREAD) -> pd.DataFrame:
+    """Check a tidy table and return it with numeric columns as floats.
+
+    ``sigma3_kPa`` may vary row by row within a test (a logged cell pressure):
+    each test is set to its median, and ``df.attrs["sigma3_spread"]`` keeps
+    per test the median, min, max and relative spread (max - min) / median. A
+    spread above ``sigma3_max_spread`` is refused, naming the test.
+    """
     missing = [c for c in TIDY_COLUMNS if c not in df.columns]
     if missing:
         raise MeasuredDataError(
@@ -95,19 +107,32 @@ def validate_tidy(df: pd.DataFrame, source: str = "measured data") -> pd.DataFra
                 f"{source}: {col} = {df[col].iloc[i]} in test {df['test'].iloc[i]!r} (data row {i + 1}); "
                 "strains are fractions in [-1, 1] (percent values must be divided by 100)"
             )
+    if not 0.0 <= float(sigma3_max_spread) <= 1.0:
+        raise ValueError(f"sigma3_max_spread = {sigma3_max_spread}: allowed 0 .. 1 (a fraction of the median)")
+    spread = {}
     for name, g in df.groupby("test", sort=False):
-        s3 = g["sigma3_kPa"]
-        if s3.max() - s3.min() > 1e-6 * max(1.0, abs(s3.mean())):
-            raise MeasuredDataError(
-                f"{source}: test {name!r} has more than one sigma3_kPa ({s3.min()} .. {s3.max()}); "
-                "the confining stress is one value per test"
-            )
         if len(g) < 3:
             raise MeasuredDataError(f"{source}: test {name!r} has {len(g)} rows; at least 3 points per test")
-    return df.reset_index(drop=True)
+        # lab records log the cell pressure row by row: the test runs at its median,
+        # and the spread (max - min) / median is reported beside it
+        s3 = g["sigma3_kPa"]
+        med = float(s3.median())
+        rel = float((s3.max() - s3.min()) / med)
+        if rel > float(sigma3_max_spread) + 1e-12:
+            raise MeasuredDataError(
+                f"{source}: test {name!r} has sigma3_kPa from {s3.min()} to {s3.max()} (spread {100 * rel:.2f} % "
+                f"of its median {med:g}); at most {100 * float(sigma3_max_spread):g} % is accepted as one "
+                "confining stress (setting sigma3_max_spread, allowed 0 .. 1)"
+            )
+        spread[name] = {"median_kPa": med, "min_kPa": float(s3.min()), "max_kPa": float(s3.max()),
+                        "spread": rel}
+        df.loc[g.index, "sigma3_kPa"] = med
+    df = df.reset_index(drop=True)
+    df.attrs["sigma3_spread"] = spread
+    return df
 
 
-def read_tidy(path: str | Path) -> pd.DataFrame:
+def read_tidy(path: str | Path, sigma3_max_spread: float = SIGMA3_MAX_SPREAD) -> pd.DataFrame:
     """Read a tidy CSV of measured curves (``#`` lines are comments)."""
     path = Path(path)
     if not path.is_file():
@@ -117,7 +142,7 @@ def read_tidy(path: str | Path) -> pd.DataFrame:
     except pd.errors.EmptyDataError:
         raise MeasuredDataError(f"{path}: empty file (expected a header {','.join(TIDY_COLUMNS)})") from None
     df.columns = [str(c).strip() for c in df.columns]
-    return validate_tidy(df, source=str(path))
+    return validate_tidy(df, source=str(path), sigma3_max_spread=sigma3_max_spread)
 
 
 def _read_leap_file(f: Path) -> pd.DataFrame:

@@ -137,6 +137,17 @@ def markdown(rep: dict) -> str:
     L.append("")
     L.append("![curves](curves.png)\n")
     L.append("![features](features.png)\n")
+    spread = rep.get("sigma3_spread") or {}
+    if spread:
+        L.append("## Confining stress per test\n")
+        L.append("The model runs each test at its median sigma3 (rounded as the report's `tests` give); the "
+                 "measured spread is (max - min) / median.\n")
+        L.append("| test | median (kPa) | min (kPa) | max (kPa) | spread | model (kPa) |")
+        L.append("|---|---|---|---|---|---|")
+        for name, s3 in spread.items():
+            L.append(f"| {name} | {s3['median_kPa']:.2f} | {s3['min_kPa']:.2f} | {s3['max_kPa']:.2f} | "
+                     f"{100 * s3['spread']:.2f} % | {rep['tests'].get(name, float('nan')):g} |")
+        L.append("")
     L.append("## Feature values per test\n")
     L.append("| test | source | E50 (kPa) | q_peak (kPa) | eps_peak | dilatancy | q_residual (kPa) |")
     L.append("|---|---|---|---|---|---|---|")

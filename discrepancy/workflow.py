@@ -90,7 +90,7 @@ def load_measured(path, dcfg: dict) -> tuple[pd.DataFrame, dict]:
     q/sigma3, so a 0.05 kPa difference is immaterial), which lets datasets
     measured at the same nominal stresses share the cached runs.
     """
-    df = measured_io.read_tidy(path)
+    df = measured_io.read_tidy(path, sigma3_max_spread=dcfg["sigma3_max_spread"])
     step = float(dcfg["sigma3_round_kPa"])
     tests = {}
     for name, g in df.groupby("test", sort=False):
@@ -460,6 +460,7 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
         "feature_tolerance": dcfg["feature_tolerance"],
         "none_factor": dcfg["none_factor"],
         "tests": tests,
+        "sigma3_spread": measured.attrs.get("sigma3_spread", {}),
         "grid_top_strain": prob.top,
     }
 

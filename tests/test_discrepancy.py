@@ -131,6 +131,28 @@ def test_bad_measured_data_fails_before_any_run(tmp_path):
         W.run_all(f, dcfg_default(), tmp_path / "out", model=W.DemModel(simulate=never))
 
 
+def test_a_logged_sigma3_runs_at_its_median_and_a_wide_one_is_refused(tmp_path):
+    x = np.linspace(0, 0.1, 21)
+    rows = []
+    for name, s3 in (("t100", 100.0), ("t300", 300.0)):
+        drift = s3 * (1 + np.linspace(-0.02, 0.02, len(x)))   # a +-2 % ramp: within the 5 % default
+        rows.append(pd.DataFrame({"test": name, "sigma3_kPa": drift, "axial_strain": x,
+                                  "volumetric_strain": -0.1 * x, "deviator_kPa": 2 * s3 * np.tanh(50 * x)}))
+    f = tmp_path / "logged.csv"
+    pd.concat(rows).to_csv(f, index=False)
+    meas, tests = W.load_measured(f, dcfg_default())
+    assert tests == {"t100": 100.0, "t300": 300.0}
+    assert meas.attrs["sigma3_spread"]["t300"]["spread"] == pytest.approx(0.04)
+    d = dcfg_default()
+    d["sigma3_max_spread"] = 0.01
+
+    def never(*a, **k):
+        raise AssertionError("a DEM run started on bad input")
+
+    with pytest.raises(measured_io.MeasuredDataError, match=r"'t100'.*sigma3_max_spread"):
+        W.run_all(f, d, tmp_path / "out", model=W.DemModel(simulate=never))
+
+
 # ---------------------------------------------------------------- engine tests
 @pytest.fixture(scope="module")
 def workspace(engine, tmp_path_factory):

@@ -79,11 +79,30 @@ def test_read_tidy_rejects_out_of_range(tmp_path, col, val, msg):
         measured.read_tidy(f)
 
 
-def test_read_tidy_one_sigma3_per_test(tmp_path):
+def test_read_tidy_refuses_a_sigma3_spread_above_the_setting(tmp_path):
     f = tmp_path / "m.csv"
     _tidy(sigma3_kPa=[100.0, 100, 100, 150, 200, 200, 200, 200]).to_csv(f, index=False)
-    with pytest.raises(measured.MeasuredDataError, match="more than one sigma3_kPa"):
+    # test a: 100 .. 150 kPa, 50 % of its median 100: refused, naming the test and the setting
+    with pytest.raises(measured.MeasuredDataError, match=r"'a'.*50.00 %.*sigma3_max_spread"):
         measured.read_tidy(f)
+    # accepted when the setting allows it
+    df = measured.read_tidy(f, sigma3_max_spread=0.6)
+    assert df.attrs["sigma3_spread"]["a"]["spread"] == pytest.approx(0.5)
+
+
+def test_read_tidy_takes_a_logged_sigma3_at_its_median(tmp_path):
+    f = tmp_path / "m.csv"
+    # a cell pressure logged row by row, drifting by 3 % (within the 5 % default)
+    _tidy(sigma3_kPa=[99.0, 100.0, 101.0, 102.0, 200, 200, 200, 200]).to_csv(f, index=False)
+    df = measured.read_tidy(f)
+    a = df[df["test"] == "a"]["sigma3_kPa"].unique()
+    assert a.tolist() == [100.5]                       # the median of 99, 100, 101, 102
+    s = df.attrs["sigma3_spread"]["a"]
+    assert (s["min_kPa"], s["max_kPa"]) == (99.0, 102.0)
+    assert s["spread"] == pytest.approx(3.0 / 100.5)
+    assert df.attrs["sigma3_spread"]["b"]["spread"] == 0.0
+    with pytest.raises(ValueError, match="sigma3_max_spread"):
+        measured.read_tidy(f, sigma3_max_spread=2.0)
 
 
 def test_read_leap_tc_loose():

@@ -52,6 +52,15 @@ properties:
         description: >-
           The model runs at each test's sigma3 rounded to this step (0 = exact), so datasets
           at the same nominal stresses share cached runs; curves are compared as q/sigma3.
+      sigma3_max_spread:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.05
+        description: >-
+          A test's sigma3_kPa may vary row by row (a logged cell pressure): the test runs at its
+          median and the report gives the spread (max - min) / median. A test whose spread exceeds
+          this fraction is refused, naming the test, before any run.
       grid_points:
         type: integer
         minimum: 10
