@@ -2,7 +2,7 @@
 
     python -m discrepancy leap    --out CSV [--e0 0.724] [--sigma3 100 200 300]
     python -m discrepancy design  --measured CSV --group NAME --out CSV [--dcfg JSON] [--workers N]
-    python -m discrepancy fit     --measured CSV --runs CSV... --out JSON [--dcfg JSON]
+    python -m discrepancy fit     --measured CSV --runs CSV... --out JSON --added-runs CSV [--dcfg JSON] [--workers N]
     python -m discrepancy verify  --fit JSON --out CSV [--dcfg JSON] [--workers N]
     python -m discrepancy report  --measured CSV --runs CSV... --fit JSON --verify CSV --out-dir DIR [--dcfg JSON]
     python -m discrepancy all     --measured CSV --out-dir DIR [--dcfg JSON] [--workers N]
@@ -64,7 +64,7 @@ def main(argv=None) -> int:
         q.add_argument("--dcfg", default=None)
         if name != "verify":
             q.add_argument("--measured", required=True)
-        if name in ("design", "verify", "all"):
+        if name in ("design", "fit", "verify", "all"):
             q.add_argument("--workers", type=int, default=None)
             q.add_argument("--engine", default=None)
     sub.choices["design"].add_argument("--group", required=True)
@@ -72,6 +72,8 @@ def main(argv=None) -> int:
     for name in ("fit", "report"):
         sub.choices[name].add_argument("--runs", nargs="+", required=True)
     sub.choices["fit"].add_argument("--out", required=True)
+    sub.choices["fit"].add_argument("--added-runs", required=True,
+                                    help="CSV of the runs the adaptive rounds added (the report reads it too)")
     sub.choices["verify"].add_argument("--fit", required=True)
     sub.choices["verify"].add_argument("--out", required=True)
     sub.choices["report"].add_argument("--fit", required=True)
@@ -105,8 +107,13 @@ def main(argv=None) -> int:
         print(f"design {a.group}: {len(groups[a.group])} DEM runs in {time.time() - t0:.0f} s")
     elif a.step == "fit":
         runs = pd.concat([pd.read_csv(f) for f in a.runs], ignore_index=True)
-        res = W.fit(meas, tests, runs, dcfg)
+        model = W.DemModel(dcfg["preset"], dcfg["cache_root"])
+        res, added = W.fit_adaptive(meas, tests, runs, dcfg, model, a.workers or dcfg["workers"])
+        # the added runs first: fit.json (the declared output people look for) last
+        _write_csv(added, a.added_runs)
         atomic_write_text(a.out, json.dumps(res, indent=1) + "\n")
+        for r in res["design"]["rounds"]:
+            print(f"adaptive round {r['round']}: {', '.join(r['added'])} ({r['dem_runs']} DEM runs)")
         print(f"fit: best {res['candidates'][0]['name']} in {time.time() - t0:.0f} s")
     elif a.step == "report":
         from .report import write_report

@@ -52,6 +52,8 @@ class Effect:
     apply: Callable[[dict, float], dict]  # params with the effect at theta
     log: bool = False              # design and fit in log(theta)
     reported: Callable[[dict, float], dict] = field(default=None)  # model values to report
+    #: the range theta can physically take; the adaptive design extends its levels up to it
+    physical: tuple[float, float] = (0.0, float("inf"))
 
     def params(self, base: dict, theta: float) -> dict:
         return self.apply(dict(base), float(theta))
@@ -93,6 +95,8 @@ EFFECTS: dict[str, Effect] = {e.name: e for e in [
         "A rolling moment capped at mu_r Rbar |Fn| (the deck's rolling-resistance law, PFC "
         "rrlinear) stands for shape: it raises the peak strength and the dilatancy strongly.",
         theta_off=lambda b: 0.0, apply=_set("rolling_friction"),
+        # mu_r = rolling moment / (Rbar Fn): 1 = a lever arm of a whole radius
+        physical=(0.0, 1.0),
     ),
     Effect(
         "cohesion", "cohesion_over_modulus", "-",
@@ -102,6 +106,8 @@ EFFECTS: dict[str, Effect] = {e.name: e for e in [
         "spring with a higher friction limit, not as a tensile intercept.",
         theta_off=lambda b: 0.0, apply=_cohesion,
         reported=lambda f, t: {"cohesion_energy_density_J_m3": t * f["effective_modulus_Pa"]},
+        # k/E* < 0.5 keeps the net normal stiffness positive (0.4 for unequal radii)
+        physical=(0.0, 0.4),
     ),
     Effect(
         "friction", "friction_deg", "deg",
@@ -109,6 +115,7 @@ EFFECTS: dict[str, Effect] = {e.name: e for e in [
         "keeps its configured angle; this candidate frees it. It raises the peak and the residual "
         "strength together, the dilatancy less.",
         theta_off=lambda b: b["friction_deg"], apply=_set("friction_deg"),
+        physical=(0.0, 60.0),
     ),
     Effect(
         "stiffness", "kratio", "-",
@@ -116,6 +123,8 @@ EFFECTS: dict[str, Effect] = {e.name: e for e in [
         "ks = kn / kratio (kratio free). It changes the initial slope and the early volumetric "
         "response, barely the peak.",
         theta_off=lambda b: b["kratio"], apply=_set("kratio"), log=True,
+        # kratio = kn/ks >= 1: a non-negative Poisson's ratio of the packing
+        physical=(1.0, 100.0),
     ),
     Effect(
         "damping", "contact_damping_ratio", "-",
@@ -123,6 +132,7 @@ EFFECTS: dict[str, Effect] = {e.name: e for e in [
         "ratio; restitution e = exp(-pi beta / sqrt(1 - beta^2))). In a quasi-static test it should "
         "change little: its failure to help is itself a check that the test is quasi-static.",
         theta_off=lambda b: 0.0, apply=_damping,
+        physical=(0.0, 0.9),
     ),
 ]}
 

@@ -52,10 +52,21 @@ def truth_params(case: dict, dcfg: dict) -> dict:
 
 def make_case(name: str, dcfg: dict, out_dir, model=None, sigma3s=SIGMA3_KPA, packing_seed=None,
               workers: int = 2) -> Path:
-    """Write ``out_dir/synthetic_<name>.csv`` (+ .truth.json); return the CSV path."""
+    """Write ``out_dir/synthetic_<name>.csv`` (+ .truth.json) of a case of CASES; return the CSV path."""
+    return write_case(name, CASES[name], dcfg, out_dir, model=model, sigma3s=sigma3s,
+                      packing_seed=packing_seed, workers=workers, noise_key=list(CASES).index(name) + 1)
+
+
+def write_case(name: str, case: dict, dcfg: dict, out_dir, model=None, sigma3s=SIGMA3_KPA,
+               packing_seed=None, workers: int = 2, noise_key: int = 1) -> Path:
+    """Write ``out_dir/synthetic_<name>.csv`` (+ .truth.json) of any case.
+
+    ``case``: {"effect": name or None, "theta": value or None, "E_mult": float,
+    "packing_seed": int}; ``noise_key`` picks the noise generators (same key,
+    same noise).
+    """
     from .workflow import DemModel
 
-    case = CASES[name]
     packing_seed = case["packing_seed"] if packing_seed is None else packing_seed
     model = model or DemModel(dcfg["preset"], dcfg["cache_root"])
     p = truth_params(case, dcfg)
@@ -64,7 +75,7 @@ def make_case(name: str, dcfg: dict, out_dir, model=None, sigma3s=SIGMA3_KPA, pa
     # one noise generator per case and stress: same input, same file
     parts = []
     for k, (s3, c) in enumerate(zip(sigma3s, curves)):
-        rng = np.random.default_rng(1000 * (list(CASES).index(name) + 1) + k)
+        rng = np.random.default_rng(1000 * int(noise_key) + k)
         n = len(c)
         q = c["deviator_kPa"].to_numpy(float) + rng.normal(0, NOISE["deviator_over_sigma3"] * s3, n)
         ev = c["volumetric_strain"].to_numpy(float) + rng.normal(0, NOISE["volumetric_strain"], n)

@@ -99,8 +99,16 @@ def markdown(rep: dict) -> str:
              f"after: **{rep['gap_after']:.4f}** ({100 * rep['gap_reduction']:.0f} % smaller)")
     nz = rep["noise"]
     L.append(f"- noise floor {nz['floor']:.4f} = sqrt(DEM seed-to-seed gap {nz['dem_seed_gap']:.4f}^2 + "
-             f"measurement noise {nz['measurement']['gap']:.4f}^2); `none` if the baseline's gap is below "
-             f"{rep['none_factor']} x the floor")
+             f"measurement noise {nz['measurement']['gap']:.4f}^2)"
+             + ("; the baseline's gap is within " + f"{rep['none_factor']} x the floor" if rep["gap_within_noise"] else ""))
+    if nz.get("null_explained") is not None:
+        L.append(f"- explained gap sqrt(before^2 - after^2) by DEM: {rep['explained_gap']:.4f}; on the noise seeds' "
+                 f"own curves (nothing missing) the best candidate explains "
+                 f"{', '.join(format(v, '.4f') for v in nz['null_explained'])} "
+                 f"(RMS {nz['null_explained_rms']:.4f}); `none` unless the data's exceeds {rep['none_factor']} x that RMS")
+    design = rep.get("design") or {}
+    for r in design.get("rounds", []):
+        L.append(f"- adaptive design, round {r['round']}: added {', '.join(r['added'])} ({r['dem_runs']} DEM runs)")
     L.append(f"- verdict: {rep['verdict_note']}")
     if rep["none_reasons"]:
         L.append("- why `none`: " + "; ".join(rep["none_reasons"]))
@@ -123,7 +131,7 @@ def markdown(rep: dict) -> str:
                  f"{'' if c['cv_gap'] is None else format(c['cv_gap'], '.4f')} | {c['score']:.1f} | "
                  f"{c['delta_score_vs_baseline']:.1f} | "
                  f"{'' if c.get('score_dem') is None else format(c['score_dem'], '.1f')} | "
-                 f"{'yes' if c['at_bound'] else ''} |")
+                 f"{('physical' if c.get('at_physical_bound') else 'yes') if c['at_bound'] else ''} |")
     L.append(f"| - | baseline | {_fmt_params(b['parameters'])} | {b['gap']:.4f} | {rep['gap_before']:.4f} | "
              f"{'' if b['cv_gap'] is None else format(b['cv_gap'], '.4f')} | {b['score']:.1f} | 0 | "
              f"{rep['baseline_score_dem']:.1f} | {'yes' if b['at_bound'] else ''} |")

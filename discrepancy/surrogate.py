@@ -5,7 +5,7 @@ Every candidate has a tensor design: levels of the baseline's free parameter
 ln(theta) for log effects), each point a DEM run at every confining stress. The
 surrogate interpolates the simulated curves *at every strain point of the
 common grid* with Lagrange polynomials through the design levels (quadratic
-for three levels), so it reproduces every design run exactly and stays smooth
+through the three levels around the point when there are more), so it reproduces every design run exactly and stays smooth
 between them. It is never extrapolated: fits are bounded by the design box, and
 the fitted point is then run with DEM to give the reported gaps.
 """
@@ -28,6 +28,33 @@ def lagrange_weights(levels: np.ndarray, u: float) -> np.ndarray:
     return w
 
 
+def local_weights(levels: np.ndarray, u: float, points: int = 3) -> np.ndarray:
+    """Lagrange weights through at most ``points`` neighbouring levels (zero elsewhere).
+
+    With more levels than that (an adaptive design adds levels beyond the
+    first box) one polynomial through all of them would oscillate; a
+    quadratic through the levels around u does not. The window moves only at
+    a level, where every window interpolates the same run, so the surrogate
+    stays continuous.
+    """
+    levels = np.asarray(levels, float)
+    n = len(levels)
+    if n <= points:
+        return lagrange_weights(levels, u)
+    order = np.argsort(levels)
+    srt = levels[order]
+    i = int(np.clip(np.searchsorted(srt, u, side="right") - 1, 0, n - 2))  # u in [srt[i], srt[i+1]]
+    lo = int(np.clip(i - 1, 0, n - points))
+    idx = order[lo:lo + points]
+    w = np.zeros(n)
+    w[idx] = lagrange_weights(levels[idx], u)
+    return w
+
+
+#: points per axis of the grid search of :meth:`GridSurrogate.fit`
+GRID = 41
+
+
 class GridSurrogate:
     """Curves on a tensor grid of (u, t) levels.
 
@@ -47,8 +74,8 @@ class GridSurrogate:
         return [(self.u.min(), self.u.max()), (self.t.min(), self.t.max())]
 
     def __call__(self, u: float, t: float) -> np.ndarray:
-        wu = lagrange_weights(self.u, u)
-        wt = lagrange_weights(self.t, t)
+        wu = local_weights(self.u, u)
+        wt = local_weights(self.t, t)
         return np.einsum("i,j,ijk->k", wu, wt, self.values)
 
     def fit(self, target: np.ndarray, weights: np.ndarray, fix_t: float | None = None,
@@ -66,19 +93,24 @@ class GridSurrogate:
             return float(r @ r)
 
         (ulo, uhi), (tlo, thi) = self.bounds
-        starts = []
-        for u0 in np.linspace(ulo, uhi, 5):
-            for t0 in ([fix_t] if fix_t is not None else np.linspace(tlo, thi, 5)):
-                starts.append((u0, t0))
-        best = None
-        for u0, t0 in starts:
-            if fix_t is not None:
-                res = minimize(lambda z: rss(z[0], fix_t), [u0], bounds=[(ulo, uhi)], method="L-BFGS-B")
-                cand = (float(res.x[0]), float(fix_t), float(res.fun))
-            else:
-                res = minimize(lambda z: rss(z[0], z[1]), [u0, t0], bounds=[(ulo, uhi), (tlo, thi)],
-                               method="L-BFGS-B")
-                cand = (float(res.x[0]), float(res.x[1]), float(res.fun))
-            if best is None or cand[2] < best[2]:
-                best = cand
+        # the whole box on a grid first (one vectorised evaluation), then one
+        # bounded polish from its best point: a global search that costs one local fit
+        ug = np.linspace(ulo, uhi, GRID)
+        tg = np.array([fix_t], float) if fix_t is not None else np.linspace(tlo, thi, GRID)
+        wu = np.array([local_weights(self.u, u) for u in ug])
+        wt = np.array([local_weights(self.t, t) for t in tg])
+        vals = self.values[:, :, keep]
+        pred = np.einsum("ai,bj,ijk->abk", wu, wt, vals)
+        grid_rss = (((pred - target[keep]) * weights[keep]) ** 2).sum(-1)
+        a, b = np.unravel_index(int(np.argmin(grid_rss)), grid_rss.shape)
+        u0, t0 = float(ug[a]), float(tg[b])
+        if fix_t is not None:
+            res = minimize(lambda z: rss(z[0], fix_t), [u0], bounds=[(ulo, uhi)], method="L-BFGS-B")
+            best = (float(res.x[0]), float(fix_t), float(res.fun))
+        else:
+            res = minimize(lambda z: rss(z[0], z[1]), [u0, t0], bounds=[(ulo, uhi), (tlo, thi)],
+                           method="L-BFGS-B")
+            best = (float(res.x[0]), float(res.x[1]), float(res.fun))
+        if best[2] > float(grid_rss[a, b]):  # the polish never makes it worse
+            best = (u0, t0, float(grid_rss[a, b]))
         return best

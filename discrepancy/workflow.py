@@ -107,6 +107,11 @@ def _base(dcfg):
     return baseline_params(dcfg["baseline"])
 
 
+def _factorial(dcfg: dict, name: str) -> bool:
+    """Is the candidate run at every E* level (else: at E* x 1, its change added)?"""
+    return dcfg["design"] == "factorial" or name in dcfg.get("factorial_candidates", ())
+
+
 def design(dcfg: dict, sigma3s) -> dict[str, list[dict]]:
     """All DEM jobs of the fixed design, by group: baseline, each candidate, seeds."""
     base = _base(dcfg)
@@ -133,7 +138,7 @@ def design(dcfg: dict, sigma3s) -> dict[str, list[dict]]:
             if abs(theta - off) < 1e-12:
                 continue  # = the baseline's runs
             t = math.log(theta / off) if eff.log else theta
-            for u in (u_levels if dcfg["design"] == "factorial" else [0.0]):
+            for u in (u_levels if _factorial(dcfg, name) else [0.0]):
                 jobs += point(name, name, u, t, theta)
         groups[name] = jobs
     if 0.0 not in [round(float(u), 12) for u in u_levels]:
@@ -260,8 +265,10 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
         "parameters": {FREE: base[FREE] * math.exp(bu)},
         "model_params": {**base, FREE: base[FREE] * math.exp(bu)},
         "at_bound": _at_bound(bu, bsur.bounds[0]),
+        "bound_side": {"u": _bound_side(bu, bsur.bounds[0]), "t": 0},
     }
     cands = []
+    surrogates = {}
     for name in dcfg["candidates"]:
         eff = EFFECTS[name]
         off = eff.theta_off(base)
@@ -275,13 +282,14 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
             for j, t in enumerate(t_levels):
                 if abs(t - t_off) < 1e-12:
                     vals[i, j] = base_rows[i]
-                elif dcfg["design"] == "factorial":
+                elif _factorial(dcfg, name):
                     vals[i, j] = prob.vector(pts[(name, u, t, seed)])
                 else:
                     # additive: the effect's change of the curves, measured at E* x 1,
                     # is taken as independent of E* (the DEM verification run checks it)
                     vals[i, j] = base_rows[i] + prob.vector(pts[(name, 0.0, t, seed)]) - base_rows[i0]
         sur = GridSurrogate(u_levels, t_levels, vals)
+        surrogates[name] = sur
         u, t, rss = sur.fit(prob.target, prob.weights)
         theta = off * math.exp(t) if eff.log else t
         fitted = {**base, FREE: base[FREE] * math.exp(u)}
@@ -293,6 +301,8 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
             "parameters": {FREE: fitted[FREE], **eff.report(fitted, theta)},
             "model_params": mp,
             "at_bound": _at_bound(u, sur.bounds[0]) or _at_bound(t, sur.bounds[1]),
+            "at_physical_bound": _at_physical_bound(eff, theta),
+            "bound_side": {"u": _bound_side(u, sur.bounds[0]), "t": _bound_side(t, sur.bounds[1])},
             "note": eff.note,
         })
     cands.sort(key=lambda c: c["score"])
@@ -307,6 +317,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
             seed_gaps.append(F.gap(prob.sim_grids(pts[key]), ref, prob.sq, prob.sv))
     seed_gap = float(np.sqrt(np.mean(np.square(seed_gaps)))) if seed_gaps else 0.0
     meas = F.measurement_noise(measured, prob.sq, prob.sv)
+    null = _null_explained(prob, pts, dcfg, bsur, surrogates)
     return {
         "criterion": "BIC",
         "criterion_note": (f"BIC = n ln(RSS/n) + k ln n on the normalised residuals of q/sigma3 and eps_v at "
@@ -320,13 +331,178 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
         "baseline": baseline,
         "candidates": cands,
         "noise": {"measurement": meas, "dem_seed_gap": seed_gap, "dem_seed_gaps": seed_gaps,
-                  "floor": float(math.hypot(seed_gap, meas["gap"]))},
+                  "floor": float(math.hypot(seed_gap, meas["gap"])), **null},
     }
 
 
+def _null_explained(prob: Problem, pts: dict, dcfg: dict, bsur: GridSurrogate, surrogates: dict) -> dict:
+    """What the best candidate "explains" where nothing is missing: the noise seeds.
+
+    Each noise seed's baseline curves (the same model at another packing) are
+    taken as data, and the baseline and every candidate are fitted to them
+    through the same surrogates. The gap the best candidate explains there,
+    sqrt(gap_baseline^2 - gap_best^2), is what packing noise alone lets an
+    extra parameter absorb: the verdict names an effect only when the measured
+    data's explained gap (by DEM) is ``none_factor`` times larger than its RMS.
+    """
+    n = len(prob.target)
+    explained, best = [], []
+    for s in dcfg["noise_seeds"]:
+        key = ("seeds", 0.0, 0.0, int(s))
+        if key not in pts:
+            continue
+        target = prob.vector(pts[key])
+        g0 = math.sqrt(bsur.fit(target, prob.weights, fix_t=0.0)[2] / n)
+        fits = {name: math.sqrt(sur.fit(target, prob.weights)[2] / n) for name, sur in surrogates.items()}
+        name = min(fits, key=fits.get)
+        explained.append(math.sqrt(max(0.0, g0 ** 2 - fits[name] ** 2)))
+        best.append(name)
+    rms = float(np.sqrt(np.mean(np.square(explained)))) if explained else 0.0
+    return {"null_explained": explained, "null_best": best, "null_explained_rms": rms}
+
+
 def _at_bound(v, bounds, tol=1e-6):
+    return _bound_side(v, bounds, tol) != 0
+
+
+def _bound_side(v, bounds, tol=1e-6) -> int:
+    """-1 / +1 where v sits on the lower / upper bound of the design box, else 0."""
     lo, hi = bounds
-    return bool(hi > lo and (v <= lo + tol * (hi - lo) or v >= hi - tol * (hi - lo)))
+    if not hi > lo:
+        return 0
+    return -1 if v <= lo + tol * (hi - lo) else (1 if v >= hi - tol * (hi - lo) else 0)
+
+
+def _at_physical_bound(eff, theta, tol=1e-9) -> bool:
+    lo, hi = eff.physical
+    return bool(theta <= lo + tol * max(1.0, abs(lo)) or theta >= hi - tol * max(1.0, abs(hi)))
+
+
+# ---------------------------------------------------------- adaptive design
+def _next_level(levels: np.ndarray, side: int, log: bool) -> float:
+    """One more level beyond the box's end on ``side``, one end interval away."""
+    v = np.sort(np.asarray(levels, float))
+    if side > 0:
+        a, b = v[-2], v[-1]
+    else:
+        a, b = v[1], v[0]
+    return float(b * b / a) if log else float(2 * b - a)
+
+
+def extend_design(fitres: dict, dcfg: dict) -> dict | None:
+    """The design with one more level where a leading fit sits on a non-physical bound.
+
+    The leading fits are the baseline and the ``adaptive_top`` best candidates
+    (surrogate BIC). E* has no physical bound in reach; an effect's levels are
+    extended up to ``Effect.physical``. The best candidate is also run at every
+    E* level (as ``design: factorial`` would), so its fit no longer assumes that
+    its change of the curves is the same at every E*. When nothing of that is
+    left to do, levels are added at the best candidate's fitted E* and theta
+    (a refinement around the fit). Returns the extended configuration, or None
+    when nothing is left to add.
+    """
+    d = json.loads(json.dumps(dcfg))
+    base = _base(dcfg)
+    changed = []
+    lead = fitres["candidates"][0]["name"]
+    if not _factorial(d, lead):
+        # the leader's interaction with E* is resolved: its levels at every E* level
+        d["factorial_candidates"] = list(d.get("factorial_candidates", [])) + [lead]
+        changed.append(f"{lead} at every E* level")
+    leaders = [fitres["baseline"]] + fitres["candidates"][: int(dcfg["adaptive_top"])]
+    sides_u = {c["bound_side"]["u"] for c in leaders} - {0}
+    for side in sorted(sides_u):
+        new = math.exp(_next_level(np.log(d["free_levels"]), side, log=False))
+        d["free_levels"] = sorted(d["free_levels"] + [new])
+        changed.append(f"E* x {new:.4g}")
+    for c in fitres["candidates"][: int(dcfg["adaptive_top"])]:
+        side = c["bound_side"]["t"]
+        if side == 0:
+            continue
+        eff = EFFECTS[c["name"]]
+        off = eff.theta_off(base)
+        thetas = design_levels(eff, base, d["effects"][c["name"]]["levels"])
+        theta = _next_level(thetas, side, log=eff.log)
+        lo, hi = eff.physical
+        theta = min(max(theta, lo), hi)
+        if theta in set(np.round(thetas, 12)) or (side > 0 and theta <= thetas.max()) or \
+                (side < 0 and theta >= thetas.min()):
+            continue  # the box already reaches the physical bound
+        level = theta / off if eff.log else (theta - off if off != 0.0 else theta)
+        d["effects"][c["name"]]["levels"] = list(d["effects"][c["name"]]["levels"]) + [float(level)]
+        changed.append(f"{c['name']} {eff.parameter} = {theta:.4g}")
+    if not changed:
+        changed = _refine_at_fit(d, fitres["candidates"][0], base)
+    if not changed:
+        return None
+    d["_extended"] = changed
+    return d
+
+
+def _far_from(levels, v, frac=0.2) -> bool:
+    """Is v farther than ``frac`` of its interval from every level (worth a new level)?"""
+    lv = np.sort(np.asarray(levels, float))
+    i = int(np.clip(np.searchsorted(lv, v), 1, len(lv) - 1))
+    width = lv[i] - lv[i - 1]
+    return bool(np.min(np.abs(lv - v)) > frac * width)
+
+
+def _refine_at_fit(d: dict, lead: dict, base: dict) -> list[str]:
+    """Levels at the leader's fitted E* and theta, so that the quadratic through
+    the three levels around the fit is short there (the box stays as it is)."""
+    changed = []
+    u_levels = np.log(d["free_levels"])
+    if _far_from(u_levels, lead["u"]):
+        d["free_levels"] = sorted(d["free_levels"] + [math.exp(lead["u"])])
+        changed.append(f"E* x {math.exp(lead['u']):.4g} (at the fit)")
+    eff = EFFECTS[lead["name"]]
+    off = eff.theta_off(base)
+    thetas = design_levels(eff, base, d["effects"][lead["name"]]["levels"])
+    t_levels = np.log(thetas / off) if eff.log else thetas
+    t = math.log(lead["theta"] / off) if eff.log else lead["theta"]
+    if _far_from(t_levels, t):
+        theta = lead["theta"]
+        level = theta / off if eff.log else (theta - off if off != 0.0 else theta)
+        d["effects"][lead["name"]]["levels"] = list(d["effects"][lead["name"]]["levels"]) + [float(level)]
+        changed.append(f"{lead['name']} {eff.parameter} = {theta:.4g} (at the fit)")
+    return changed
+
+
+def _run_key(j) -> tuple:
+    return (j["group"], round(float(j["u"]), 12), round(float(j["t"]), 12), int(j["seed"]), float(j["sigma3_kPa"]))
+
+
+def fit_adaptive(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
+                 model: DemModel | None = None, workers: int = 1) -> tuple[dict, pd.DataFrame]:
+    """:func:`fit`, then up to ``adaptive_rounds`` rounds that extend the design where
+    a leading fit sits on a non-physical bound and fit again.
+
+    Returns the last fit (with ``design``: the levels used and what each round
+    added) and the table of the runs the rounds added (empty if none).
+    """
+    d = dcfg
+    done = {_run_key(r) for r in runs.drop_duplicates(["group", "u", "t", "seed", "sigma3_kPa"])
+            .to_dict(orient="records")}
+    added, rounds = [], []
+    res = fit(measured, tests, runs, d)
+    for k in range(int(dcfg["adaptive_rounds"]) if model is not None else 0):
+        nxt = extend_design(res, d)
+        if nxt is None:
+            break
+        jobs = [j for g in design(nxt, tests.values()).values() for j in g if _run_key(j) not in done]
+        if jobs:
+            t = runs_table(jobs, model.run_many(jobs, workers))
+            t["run"] += 100000 * (k + 1)  # (group, run) stays unique across rounds
+            added.append(t)
+            done |= {_run_key(j) for j in jobs}
+        rounds.append({"round": k + 1, "added": nxt.pop("_extended"), "dem_runs": len(jobs)})
+        d = nxt
+        res = fit(measured, tests, pd.concat([runs, *added], ignore_index=True), d)
+    res["design"] = {"free_levels": d["free_levels"], "factorial_candidates": d.get("factorial_candidates", []),
+                     "effect_levels": {n: d["effects"][n]["levels"] for n in d["candidates"]},
+                     "rounds": rounds}
+    extra = pd.concat(added, ignore_index=True) if added else runs.iloc[:0].copy()
+    return res, extra
 
 
 # -------------------------------------------------------------- verification
@@ -344,29 +520,79 @@ def verify_jobs(fitres: dict, dcfg: dict) -> list[dict]:
 
 
 # ------------------------------------------------------------------- verdict
+def _dem_curves(verify: pd.DataFrame) -> dict:
+    """effect -> {sigma3: curve} of the verification runs."""
+    return {name: {float(s3): g for s3, g in d.groupby("sigma3_kPa")}
+            for name, d in verify.groupby("effect", sort=False)}
+
+
+def _evaluate(prob: Problem, tests: dict, by_s3: dict, meas_feat: pd.DataFrame) -> dict:
+    """Gap, channel gaps and features of one DEM parameter set against the measured curves."""
+    grids = prob.sim_grids(by_s3)
+    feats = F.feature_table({n: _curve(by_s3[tests[n]], tests[n]) for n in prob.names}, prob.top, prob.smooth)
+    return {"gap": F.gap(grids, prob.meas_grid, prob.sq, prob.sv),
+            "channels": F.channel_gaps(grids, prob.meas_grid, prob.sq, prob.sv),
+            "feature_gaps": F.feature_gaps(feats, meas_feat),
+            "features": feats.reset_index().to_dict(orient="records")}
+
+
+def _none_reasons(before: dict, best: dict, best_eval: dict, fitres: dict, dem_score: dict,
+                  dcfg: dict) -> list[str]:
+    """Why the verdict is `none` (empty: the best candidate is named)."""
+    nz = fitres["noise"]
+    explained = math.sqrt(max(0.0, before["gap"] ** 2 - best_eval["gap"] ** 2))
+    null = float(nz.get("null_explained_rms", 0.0))
+    reasons = []
+    if explained <= dcfg["none_factor"] * null:
+        reasons.append(f"the gap the best candidate ({best['name']}) explains by DEM, {explained:.4f}, is within "
+                       f"{dcfg['none_factor']} x the {null:.4f} (RMS) that the best candidate explains on the "
+                       "noise seeds' own curves, where nothing is missing")
+    if fitres["candidates"][0]["score"] >= fitres["baseline"]["score"] or \
+            dem_score[best["name"]] >= dem_score["baseline"]:
+        reasons.append(f"no candidate lowers the {fitres['criterion']} of the baseline")
+    if best_eval["gap"] >= before["gap"]:
+        reasons.append(f"the DEM run of the best candidate ({best['name']}) does not shrink the gap "
+                       f"({best_eval['gap']:.4f} >= {before['gap']:.4f})")
+    return reasons
+
+
+def _verdict_note(named: str, before: dict, after: dict, best: dict, best_eval: dict, floor: float,
+                  within_noise: bool) -> str:
+    small = before["gap"] - best_eval["gap"] <= floor
+    if named != "none" and not small:
+        return f"{named} explains the gap: {before['gap']:.4f} -> {after['gap']:.4f}"
+    if named != "none":
+        return (f"{named} explains the gap best, but it shrinks it by {before['gap'] - after['gap']:.4f} only, "
+                f"less than the noise floor {floor:.4f} (another packing could move the gap as much): the gap "
+                f"({before['gap']:.4f}, {before['gap'] / floor:.1f} x the floor) remains, and no single effect "
+                "of the library closes it")
+    if within_noise:
+        return "nothing is missing: the baseline's gap is within the noise"
+    return (f"the gap ({before['gap']:.4f}, {before['gap'] / floor:.1f} x the noise floor) is real, but no "
+            f"single effect of the library explains it; the best, {best['name']}, brings it to "
+            f"{best_eval['gap']:.4f} (DEM)")
+
+
+def _ranking(order: list[dict], verified: dict, dem_score: dict, evals: dict) -> list[dict]:
+    keys = ("name", "gap", "score", "n_params", "parameters", "cv_gap", "delta_score_vs_baseline", "at_bound")
+    return [{k: c[k] for k in keys}
+            | {"at_physical_bound": c.get("at_physical_bound", False),
+               "gap_dem": verified.get(c["name"]),
+               "score_dem": dem_score.get(c["name"]) if c["name"] in evals else None}
+            for c in order]
+
+
 def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dict,
             verify: pd.DataFrame, dcfg: dict) -> dict:
     """The named effect (or none), with the DEM gaps and features before and after."""
     prob = Problem(measured, tests, runs, dcfg)
-    curves = {}
-    for name, d in verify.groupby("effect", sort=False):
-        curves[name] = {float(s3): g for s3, g in d.groupby("sigma3_kPa")}
+    curves = _dem_curves(verify)
     meas_feat = F.feature_table(prob.meas_curves, prob.top, prob.smooth)
-
-    def evaluate(name):
-        by_s3 = curves[name]
-        grids = prob.sim_grids(by_s3)
-        sim_curves = {n: _curve(by_s3[tests[n]], tests[n]) for n in prob.names}
-        feats = F.feature_table(sim_curves, prob.top, prob.smooth)
-        return {"gap": F.gap(grids, prob.meas_grid, prob.sq, prob.sv),
-                "channels": F.channel_gaps(grids, prob.meas_grid, prob.sq, prob.sv),
-                "feature_gaps": F.feature_gaps(feats, meas_feat),
-                "features": feats.reset_index().to_dict(orient="records")}
-
-    before = evaluate("baseline")
+    before = _evaluate(prob, tests, curves["baseline"], meas_feat)
     n = int(fitres["n_residuals"])
     # the surrogate preselects; among the candidates run by DEM the DEM BIC decides
-    evals = {c["name"]: evaluate(c["name"]) for c in fitres["candidates"] if c["name"] in curves}
+    evals = {c["name"]: _evaluate(prob, tests, curves[c["name"]], meas_feat)
+             for c in fitres["candidates"] if c["name"] in curves}
     dem_score = {name: _bic(n * e["gap"] ** 2, n, 2) for name, e in evals.items()}
     dem_score["baseline"] = _bic(n * before["gap"] ** 2, n, 1)
     order = sorted(fitres["candidates"], key=lambda c: (c["name"] not in evals,
@@ -374,54 +600,20 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
     best, runner = order[0], (order[1] if len(order) > 1 else None)
     best_eval = evals[best["name"]]
     floor = fitres["noise"]["floor"]
-    explained = math.sqrt(max(0.0, before["gap"] ** 2 - best_eval["gap"] ** 2))
-    reasons = []
-    if before["gap"] <= dcfg["none_factor"] * floor:
-        reasons.append(f"the baseline's gap {before['gap']:.4f} is within {dcfg['none_factor']} x the noise "
-                       f"floor {floor:.4f}")
-    if fitres["candidates"][0]["score"] >= fitres["baseline"]["score"] or \
-            dem_score[best["name"]] >= dem_score["baseline"]:
-        reasons.append(f"no candidate lowers the {fitres['criterion']} of the baseline")
-    if best_eval["gap"] >= before["gap"]:
-        reasons.append(f"the DEM run of the best candidate ({best['name']}) does not shrink the gap "
-                       f"({best_eval['gap']:.4f} >= {before['gap']:.4f})")
+    reasons = _none_reasons(before, best, best_eval, fitres, dem_score, dcfg)
     named = "none" if reasons else best["name"]
     within_noise = before["gap"] <= dcfg["none_factor"] * floor
     after = before if named == "none" else best_eval
-    fixed, remaining = [], []
-    for f in F.FEATURES:
-        b, a = before["feature_gaps"][f], after["feature_gaps"][f]
-        if named != "none" and a < 0.5 * b:
-            fixed.append(f)
-        if a > dcfg["feature_tolerance"]:
-            remaining.append(f)
+    fixed = [f for f in F.FEATURES
+             if named != "none" and after["feature_gaps"][f] < 0.5 * before["feature_gaps"][f]]
+    remaining = [f for f in F.FEATURES if after["feature_gaps"][f] > dcfg["feature_tolerance"]]
     verified = {"baseline": before["gap"], **{k: e["gap"] for k, e in evals.items()}}
-    ranking = []
-    for c in order:
-        ranking.append({k: c[k] for k in ("name", "gap", "score", "n_params", "parameters", "cv_gap",
-                                          "delta_score_vs_baseline", "at_bound")}
-                       | {"gap_dem": verified.get(c["name"]),
-                          "score_dem": dem_score.get(c["name"]) if c["name"] in evals else None})
 
     def margin(a, b):
         if a["name"] in evals and b["name"] in evals:
             return dem_score[b["name"]] - dem_score[a["name"]]
         return b["score"] - a["score"]
 
-    small = before["gap"] - best_eval["gap"] <= floor
-    if named != "none" and not small:
-        note = f"{named} explains the gap: {before['gap']:.4f} -> {after['gap']:.4f}"
-    elif named != "none":
-        note = (f"{named} explains the gap best, but it shrinks it by {before['gap'] - after['gap']:.4f} only, "
-                f"less than the noise floor {floor:.4f} (another packing could move the gap as much): the gap "
-                f"({before['gap']:.4f}, {before['gap'] / floor:.1f} x the floor) remains, and no single effect "
-                "of the library closes it")
-    elif within_noise:
-        note = "nothing is missing: the baseline's gap is within the noise"
-    else:
-        note = (f"the gap ({before['gap']:.4f}, {before['gap'] / floor:.1f} x the noise floor) is real, but no "
-                f"single effect of the library explains it; the best, {best['name']}, brings it to "
-                f"{best_eval['gap']:.4f} (DEM)")
     return {
         "named_effect": named,
         "parameters": {} if named == "none" else best["parameters"],
@@ -429,10 +621,11 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
         "gap_after": after["gap"],
         "gap_reduction": 1.0 - after["gap"] / before["gap"] if before["gap"] > 0 else 0.0,
         "none_reasons": reasons,
-        "verdict_note": note,
+        "verdict_note": _verdict_note(named, before, after, best, best_eval, floor, within_noise),
         "gap_within_noise": within_noise,
-        "explained_gap": explained,
-        "improvement_within_noise": bool(small),
+        "explained_gap": math.sqrt(max(0.0, before["gap"] ** 2 - best_eval["gap"] ** 2)),
+        "null_explained_rms": fitres["noise"].get("null_explained_rms"),
+        "improvement_within_noise": bool(before["gap"] - best_eval["gap"] <= floor),
         "best_candidate": best["name"],
         "best_candidate_parameters": best["parameters"],
         "best_candidate_gap_dem": best_eval["gap"],
@@ -444,10 +637,11 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
         "criterion": fitres["criterion"],
         "criterion_note": fitres["criterion_note"],
         "noise": fitres["noise"],
+        "design": fitres.get("design"),
         "baseline": {"parameters": fitres["baseline"]["parameters"], "gap": fitres["baseline"]["gap"],
                      "score": fitres["baseline"]["score"], "cv_gap": fitres["baseline"]["cv_gap"],
                      "at_bound": fitres["baseline"]["at_bound"]},
-        "ranking": ranking,
+        "ranking": _ranking(order, verified, dem_score, evals),
         "features_measured": meas_feat.reset_index().to_dict(orient="records"),
         "features_before": before["features"],
         "features_after": after["features"],
@@ -479,7 +673,8 @@ def run_all(measured_path, dcfg: dict, out_dir, model: DemModel | None = None,
     groups = design(dcfg, tests.values())
     jobs = [j for g in groups.values() for j in g]
     runs = runs_table(jobs, model.run_many(jobs, workers))
-    fitres = fit(meas, tests, runs, dcfg)
+    fitres, extra = fit_adaptive(meas, tests, runs, dcfg, model, workers)
+    runs = pd.concat([runs, extra], ignore_index=True)
     vjobs = verify_jobs(fitres, dcfg)
     verify = runs_table(vjobs, model.run_many(vjobs, workers))
     rep = verdict(meas, tests, runs, fitres, verify, dcfg)

@@ -153,6 +153,77 @@ def test_a_logged_sigma3_runs_at_its_median_and_a_wide_one_is_refused(tmp_path):
         W.run_all(f, d, tmp_path / "out", model=W.DemModel(simulate=never))
 
 
+def _analytic_triaxial(params, sigma3_kPa, seed=1, **_):
+    """A cheap stand-in for the DEM triaxial test with the same inputs and columns.
+
+    Strength from friction and rolling resistance, stiffness from E* and kratio,
+    dilatancy from rolling resistance, and a smooth packing "noise" set by the seed.
+    """
+    x = np.linspace(0, 0.2, 81)
+    phi = np.radians(min(params["friction_deg"] + 30 * params["rolling_friction"], 60.0))
+    ratio = 2 * np.sin(phi) / (1 - np.sin(phi)) * (1 + 0.5 * params["cohesion_energy_density_J_m3"]
+                                                   / params["effective_modulus_Pa"])
+    e50 = params["effective_modulus_Pa"] * 5e-5 * (5.0 / params["kratio"]) ** 0.2 / sigma3_kPa
+    rng = np.random.default_rng(int(seed))
+    wobble = 1 + 0.01 * rng.normal() * np.sin(30 * x + rng.uniform(0, 6))
+    q = sigma3_kPa * ratio * np.tanh(x * e50 / ratio) * wobble
+    dil = 0.1 + 0.8 * params["rolling_friction"] + 0.005 * (params["friction_deg"] - 27)
+    ev = 0.004 * np.tanh(x / 0.01) - dil * np.maximum(x - 0.01, 0) * (1 - 0.2 * params["normal_damping_ratio"])
+    return pd.DataFrame({"axial_strain": x, "volumetric_strain": ev, "deviator_kPa": q})
+
+
+def _analytic_case(tmp_path, params, name):
+    rows = [pd.DataFrame({"test": f"{name}_{s3:.0f}", "sigma3_kPa": s3, **_analytic_triaxial(params, s3, seed=7)})
+            for s3 in (100.0, 300.0)]
+    f = tmp_path / f"{name}.csv"
+    pd.concat(rows).to_csv(f, index=False)
+    return f
+
+
+def test_adaptive_design_leaves_no_estimate_on_a_box_bound(tmp_path):
+    d = dcfg_default()
+    d["verify_runner_up"] = False
+    truth = L.EFFECTS["rolling_resistance"].params(L.baseline_params(d["baseline"]), 0.9)   # beyond 0.7
+    truth["effective_modulus_Pa"] *= 1.2
+    f = _analytic_case(tmp_path, truth, "roll")
+    model = W.DemModel(simulate=_analytic_triaxial)
+    fixed = dict(d, adaptive_rounds=0)
+    rep0 = W.run_all(f, fixed, tmp_path / "fixed", model=model, workers=1)
+    assert rep0["ranking"][0]["name"] == "rolling_resistance"
+    assert rep0["ranking"][0]["at_bound"] and rep0["parameters"]["rolling_friction"] == pytest.approx(0.7)
+    rep = W.run_all(f, d, tmp_path / "adaptive", model=model, workers=1)
+    assert rep["named_effect"] == "rolling_resistance"
+    assert rep["design"]["rounds"], rep["design"]
+    assert 1.0 in [round(v, 9) for v in rep["design"]["effect_levels"]["rolling_resistance"]]  # physical end
+    assert rep["parameters"]["rolling_friction"] == pytest.approx(0.9, abs=0.03)
+    assert rep["parameters"]["effective_modulus_Pa"] == pytest.approx(2.4e8, rel=0.10)
+    assert not rep["ranking"][0]["at_bound"]
+    assert "adaptive design, round 1" in (tmp_path / "adaptive" / "report.md").read_text()
+
+
+def test_the_null_reference_keeps_packing_noise_from_being_named(tmp_path):
+    d = dcfg_default()
+    d["verify_runner_up"] = False
+    truth = L.baseline_params(d["baseline"])
+    truth["effective_modulus_Pa"] *= 0.8
+    rep = W.run_all(_analytic_case(tmp_path, truth, "null"), d, tmp_path / "null",
+                    model=W.DemModel(simulate=_analytic_triaxial), workers=1)
+    assert rep["named_effect"] == "none", rep["none_reasons"]
+    assert len(rep["noise"]["null_explained"]) == len(d["noise_seeds"])
+    assert any("noise seeds" in r for r in rep["none_reasons"]), rep["none_reasons"]
+
+
+def test_local_surrogate_is_continuous_with_more_than_three_levels():
+    from discrepancy.surrogate import local_weights
+    lv = np.array([0.0, -0.7, 0.7, 1.4, 2.1])
+    for node in lv:
+        for eps in (-1e-9, 1e-9):
+            w = local_weights(lv, node + eps)
+            assert w @ lv == pytest.approx(node + eps, abs=1e-8)          # reproduces linear functions
+            assert w[np.argmin(abs(lv - node))] == pytest.approx(1.0, abs=1e-6)
+    assert np.count_nonzero(local_weights(lv, 1.0)) == 3
+
+
 # ---------------------------------------------------------------- engine tests
 @pytest.fixture(scope="module")
 def workspace(engine, tmp_path_factory):

@@ -202,17 +202,33 @@ properties:
                 items: {type: number, minimum: 0, maximum: 1}
                 default: [0.3, 0.7]
                 description: Contact critical-damping ratios beta (normal = shear) tried (0 = off is added).
+      adaptive_rounds:
+        type: integer
+        minimum: 0
+        maximum: 5
+        default: 2
+        description: >-
+          Rounds of the adaptive design: after a fit, where the baseline or one of the adaptive_top
+          best candidates sits on a bound of the design box that is not physical, one more level
+          (one end interval further, up to the effect's physical range in discrepancy/library.py)
+          is run by DEM and the fit repeated (0 = the fixed design only).
+      adaptive_top:
+        type: integer
+        minimum: 1
+        maximum: 5
+        default: 3
+        description: How many of the best candidates (surrogate BIC) the adaptive design may extend.
       none_factor:
         type: number
         minimum: 1
         maximum: 10
         default: 2.0
         description: >-
-          `none` is named when the baseline's DEM gap is below none_factor x the noise floor
-          sqrt(DEM seed gap^2 + measurement noise^2), the floor's seed gap being the RMS over
-          noise_seeds. At the quick preset (400 particles) single seed gaps range over a factor
-          of about 2 around their RMS, so a model that lacks nothing can miss data from yet
-          another packing by up to about 1.5 x the floor.
+          `none` is named when the gap the best candidate explains by DEM, sqrt(gap_before^2 -
+          gap_after^2), is at most none_factor x the RMS of what the best candidate explains on
+          the noise seeds' own curves (the baseline at other packings, where nothing is missing;
+          fitted through the same surrogates). `gap_within_noise` reports the baseline's gap
+          against none_factor x the noise floor sqrt(DEM seed gap^2 + measurement noise^2).
       feature_tolerance:
         type: number
         exclusiveMinimum: 0

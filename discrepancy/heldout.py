@@ -1,0 +1,132 @@
+"""Held-out cases of the missing-effect workflow: values, packings and stresses the tests never use.
+
+    python -m discrepancy.heldout --out results/discrepancy/heldout [--cases NAME ...] [--workers 2] [--cache DIR]
+
+Synthetic cases are made by the triaxial model itself (make_synthetic.write_case:
+the effect at a value off the design levels, E* off its configured value, a
+packing that is not the design's, white measurement noise) at confining
+stresses the tests do not use; real cases are LEAP-2015 groups. The workflow
+runs on each (discrepancy.workflow.run_all, the configured `discrepancy`
+section), and one row per case goes to ``table.csv`` and ``table.md``:
+named effect against the truth, the recovered parameter and E* against the
+truth (relative errors), and the DEM gap before and after.
+
+The truth is read back only here, after the workflow has run: the workflow
+sees the CSV alone.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from burrow.liggghts import atomic_write_text
+
+from . import make_synthetic as MS
+from .library import EFFECTS
+
+#: synthetic cases: effect, its theta (the model's own value), E* multiplier, packing seed, stresses
+SYNTHETIC = {
+    "rolling_0.50": {"effect": "rolling_resistance", "theta": 0.50, "E_mult": 0.6, "packing_seed": 21},
+    "rolling_0.15": {"effect": "rolling_resistance", "theta": 0.15, "E_mult": 1.4, "packing_seed": 22},
+    "friction_35": {"effect": "friction", "theta": 35.0, "E_mult": 1.4, "packing_seed": 23},
+    "friction_15": {"effect": "friction", "theta": 15.0, "E_mult": 0.7, "packing_seed": 24},
+    "stiffness_8": {"effect": "stiffness", "theta": 8.0, "E_mult": 0.9, "packing_seed": 25},
+    "null_1.25": {"effect": None, "theta": None, "E_mult": 1.25, "packing_seed": 27},
+    "null_0.6": {"effect": None, "theta": None, "E_mult": 0.6, "packing_seed": 28},
+}
+SYNTHETIC_SIGMA3 = (150.0, 250.0)
+#: real cases: LEAP-2015 TC groups by e0, at 100/200/300 kPa
+REAL = {"leap_dense_e584": 0.584, "leap_medium_e604": 0.604, "leap_loose_e724": 0.724}
+REAL_SIGMA3 = (100.0, 200.0, 300.0)
+
+
+def _row(name: str, rep: dict, truth: dict | None, seconds: float) -> dict:
+    row = {"case": name, "truth": "real" if truth is None else truth["hidden_effect"],
+           "named": rep["named_effect"], "gap_before": rep["gap_before"], "gap_after": rep["gap_after"],
+           "gap_reduction": rep["gap_reduction"], "noise_floor": rep["noise"]["floor"],
+           "explained_gap": rep["explained_gap"], "null_explained_rms": rep.get("null_explained_rms"),
+           "best_candidate": rep["best_candidate"], "wall_s": round(seconds)}
+    params = rep["parameters"] or rep["best_candidate_parameters"]
+    row["parameters"] = json.dumps({k: float(f"{v:.4g}") for k, v in params.items()})
+    row["at_bound"] = bool(rep["ranking"][0]["at_bound"])
+    if truth is not None:
+        row["named_right"] = rep["named_effect"] == truth["hidden_effect"]
+        row["E_truth"] = truth["effective_modulus_Pa"]
+        if rep["named_effect"] != "none":
+            row["E_rel_error"] = params["effective_modulus_Pa"] / truth["effective_modulus_Pa"] - 1
+        if truth["parameter"] and truth["parameter"] in params:
+            row["theta_truth"] = truth["theta"]
+            row["theta_found"] = params[truth["parameter"]]
+            row["theta_rel_error"] = params[truth["parameter"]] / truth["theta"] - 1
+    return row
+
+
+def run_case(name: str, dcfg: dict, out: Path, model, workers: int) -> dict:
+    from burrow import measured
+    from . import workflow as W
+
+    t0 = time.time()
+    data = out / "data"
+    if name in SYNTHETIC:
+        csv = MS.write_case(name, SYNTHETIC[name], dcfg, data, model=model, sigma3s=SYNTHETIC_SIGMA3,
+                            workers=workers, noise_key=100 + list(SYNTHETIC).index(name))
+        truth = json.loads(csv.with_name(csv.stem + ".truth.json").read_text())
+    else:
+        csv = data / f"{name}.csv"
+        measured.leap_to_tidy(None, csv, modes=("TC",), e0=REAL[name], sigma3_kPa=list(REAL_SIGMA3))
+        truth = None
+    rep = W.run_all(csv, dcfg, out / name, model=model, workers=workers)
+    return _row(name, rep, truth, time.time() - t0)
+
+
+def markdown(table: pd.DataFrame) -> str:
+    L = ["| case | truth | named | parameter found (truth) | E* error | gap before -> after | floor | at bound |",
+         "|---|---|---|---|---|---|---|---|"]
+    for _, r in table.iterrows():
+        th = ""
+        if pd.notna(r.get("theta_found")):
+            th = f"{r['theta_found']:.3g} ({r['theta_truth']:.3g}; {100 * r['theta_rel_error']:+.0f} %)"
+        elif r["named"] != "none":
+            th = r["parameters"]
+        e = f"{100 * r['E_rel_error']:+.0f} %" if pd.notna(r.get("E_rel_error")) else ""
+        L.append(f"| {r['case']} | {r['truth']} | {r['named']} | {th} | {e} | "
+                 f"{r['gap_before']:.3f} -> {r['gap_after']:.3f} ({100 * r['gap_reduction']:.0f} %) | "
+                 f"{r['noise_floor']:.3f} | {'yes' if r['at_bound'] else ''} |")
+    return "\n".join(L) + "\n"
+
+
+def main(argv=None) -> int:
+    from burrow import config
+    from . import workflow as W
+
+    ap = argparse.ArgumentParser(prog="python -m discrepancy.heldout")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--cases", nargs="+", default=[*SYNTHETIC, *REAL], choices=[*SYNTHETIC, *REAL])
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--cache", default=None, help="DEM run cache (default: discrepancy.cache_root, or OUT/../cache)")
+    a = ap.parse_args(argv)
+    dcfg = config.load()["discrepancy"]
+    out = Path(a.out)
+    dcfg["cache_root"] = a.cache or dcfg["cache_root"] or str(out.parent / "cache")
+    model = W.DemModel(dcfg["preset"], dcfg["cache_root"])
+    rows = []
+    table_csv = out / "table.csv"
+    if table_csv.exists():  # resume: cases already done are kept
+        rows = [r for r in pd.read_csv(table_csv).to_dict(orient="records") if r["case"] not in a.cases]
+    for name in a.cases:
+        row = run_case(name, dcfg, out, model, a.workers)
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+        table = pd.DataFrame(rows)
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(table_csv, table.to_csv(index=False))
+        atomic_write_text(out / "table.md", markdown(table))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
