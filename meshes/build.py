@@ -14,9 +14,8 @@ under its final name until every file is ready (``.part`` files, then renamed),
 so bad input or a failed mesh leaves no file behind.
 
 Run: ``python -m meshes.build [--config config/config.yaml] [--outdir results/quick/meshes]``
-(the pipeline runs it as the script of rule ``mesh_penetrators``).
+(the pipeline runs ``build`` from meshes/jobs.py, rules ``mesh_penetrators`` and ``sweep_meshes``).
 """
-# (no "from __future__" import: Snakemake prepends its preamble to this script)
 import argparse
 import csv
 import io
@@ -221,28 +220,5 @@ def main(argv=None) -> int:
     return 0
 
 
-def _snakemake_main(smk) -> None:
-    """Entry point for a Snakemake ``script:`` rule (inputs via params, one log)."""
-    outdir = Path(smk.output.report).parent
-    with open(smk.log[0], "w") as logf:
-        def log(msg):
-            print(msg, file=logf, flush=True)
-        cfg = {"cases": smk.params.cases, "meshes": smk.params.meshes, "sample": smk.params.sample}
-        try:
-            written = build(cfg, outdir, log=log)
-        except Exception:
-            import traceback
-
-            traceback.print_exc(file=logf)
-            raise
-        expected = {Path(f) for f in smk.output}
-        missing = expected - set(written)
-        if missing:
-            raise RuntimeError(f"meshes: expected outputs not written: {sorted(map(str, missing))}")
-
-
 if __name__ == "__main__":
-    if "snakemake" in globals():
-        _snakemake_main(snakemake)  # noqa: F821 (injected by Snakemake)
-    else:
-        sys.exit(main())
+    sys.exit(main())

@@ -1,5 +1,5 @@
 # Stage: benchmarks. Speed is measured here, never in tests: each script
-# prints a table (kept in {results_root}/bench/).
+# prints a table (kept in {results_root}/bench/); benchmarks/jobs.py runs it.
 
 
 rule bench_engine:
@@ -14,11 +14,8 @@ rule bench_engine:
         f"{ROOT}/bench/engine.md",
     log:
         f"{ROOT}/bench/engine.log",
-    params:
-        python=PYTHON,
-    shell:
-        "{params.python} {input.script} --rounds 5 --engine {input.engine:q} > {output}.part 2> {log} "
-        "&& mv {output}.part {output}"
+    script:
+        "../benchmarks/jobs.py"
 
 
 rule bench_dump_reader:
@@ -30,10 +27,8 @@ rule bench_dump_reader:
         f"{ROOT}/bench/dump_reader.md",
     log:
         f"{ROOT}/bench/dump_reader.log",
-    params:
-        python=PYTHON,
-    shell:
-        "{params.python} {input.script} > {output}.part 2> {log} && mv {output}.part {output}"
+    script:
+        "../benchmarks/jobs.py"
 
 
 rule bench:
@@ -56,9 +51,6 @@ rule bench_pipeline:
     log:
         f"{ROOT}/bench/pipeline.log",
     params:
-        python=PYTHON,
         scale=SCALE,
-        root=lambda wildcards, output: Path(output[0]).parent.parent,
-    shell:
-        "{params.python} {input.script} --scale {params.scale} --results-root {params.root:q} "
-        "> {output}.part 2> {log} && mv {output}.part {output}"
+    script:
+        "../benchmarks/jobs.py"

@@ -46,7 +46,7 @@ rule calibration_fit:
     # pool of `threads` workers); with few cores the readings then run one after the other
     threads: workflow.cores
     script:
-        "../calibration/smk.py"
+        "../calibration/jobs.py"
 
 
 rule calibration_report:
@@ -63,7 +63,7 @@ rule calibration_report:
     log:
         f"{CAL_DIR}/{{cal_preset}}/logs/report.log",
     script:
-        "../calibration/smk.py"
+        "../calibration/jobs.py"
 
 
 rule triaxial_run:
@@ -83,4 +83,4 @@ rule triaxial_run:
         f"{CAL_DIR}/runs/{{key}}/run.log",
     threads: RANKS
     script:
-        "../calibration/smk.py"
+        "../calibration/jobs.py"

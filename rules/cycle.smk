@@ -31,7 +31,7 @@ rule cycle_run:
         cfg=CYCLE_CFG,
     threads: RANKS
     script:
-        "../burrow_cycle/snake_cycle.py"
+        "../burrow_cycle/jobs.py"
 
 
 rule cycle_summary:
@@ -47,10 +47,8 @@ rule cycle_summary:
         f"{CYCLE_DIR}/cycle_summary.log",
     wildcard_constraints:
         case="|".join(STUDY_CASES),
-    params:
-        what="summary",
     script:
-        "../postprocess/scripts/cycle.py"
+        "../postprocess/jobs.py"
 
 
 rule cycle_figure:
@@ -65,11 +63,10 @@ rule cycle_figure:
     wildcard_constraints:
         case="|".join(STUDY_CASES),
     params:
-        what="figure",
         labels={c: str((CFG["cases"][c] or {}).get("label", c)) for c in STUDY_CASES},
         dpi=CFG["postprocess"]["dpi"],
     script:
-        "../postprocess/scripts/cycle.py"
+        "../postprocess/jobs.py"
 
 
 rule cycle:

@@ -7,13 +7,11 @@
 # and shared by all datasets. Every DEM run is one triaxial test on engine.mpi_ranks
 # ranks (engine.binary), so a job of N threads runs N // mpi_ranks tests at a time.
 import json as _dq_json
-import sys as _dq_sys
 
 from burrow import DATA as _DQ_DATA
 
 DQ = dict(CFG["discrepancy"])
 DQ["cache_root"] = DQ["cache_root"] or f"{ROOT}/discrepancy/cache"
-DQ_PY = _dq_sys.executable
 DQ_LEAP_DIR = _DQ_DATA / "ottawa_f65_leap2015" / "raw"
 DQ_LEAP = f"{ROOT}/discrepancy/ottawa_f65_TC_e{round(DQ['leap']['e0'] * 1000)}.csv"
 DQ_MEASURED = DQ_LEAP if CFG["measured"] == "leap" else CFG["measured"]
@@ -39,13 +37,10 @@ rule discrepancy_leap:
     log:
         DQ_LEAP.replace(".csv", ".log"),
     params:
-        py=DQ_PY,
-        leap_dir=lambda wildcards, input: Path(input[0]).parent,
         e0=DQ["leap"]["e0"],
-        sigma3=" ".join(str(s) for s in DQ["leap"]["sigma3_kPa"]),
-    shell:
-        "{params.py} -m discrepancy leap --dir {params.leap_dir:q} --out {output:q} --e0 {params.e0} "
-        "--sigma3 {params.sigma3} > {log:q} 2>&1"
+        sigma3=DQ["leap"]["sigma3_kPa"],
+    script:
+        "../discrepancy/jobs.py"
 
 
 rule discrepancy_design:
@@ -62,14 +57,12 @@ rule discrepancy_design:
     wildcard_constraints:
         group="|".join(DQ_GROUPS),
     params:
-        py=DQ_PY,
         dcfg=DQ_JSON,
         engine=DQ_ENGINE,
-    # one triaxial test at a time (--workers 1), each on RANKS MPI ranks
+    # one triaxial test at a time, each on RANKS MPI ranks
     threads: RANKS
-    shell:
-        "{params.py} -m discrepancy design --measured {input.measured:q} --group {wildcards.group} "
-        "--dcfg {params.dcfg:q} --engine {params.engine:q} --workers 1 --out {output:q} > {log:q} 2>&1"
+    script:
+        "../discrepancy/jobs.py"
 
 
 rule discrepancy_fit:
@@ -83,11 +76,9 @@ rule discrepancy_fit:
     log:
         f"{DQ_OUT}/logs/fit.log",
     params:
-        py=DQ_PY,
         dcfg=DQ_JSON,
-    shell:
-        "{params.py} -m discrepancy fit --measured {input.measured:q} --runs {input.runs:q} "
-        "--dcfg {params.dcfg:q} --out {output:q} > {log:q} 2>&1"
+    script:
+        "../discrepancy/jobs.py"
 
 
 rule discrepancy_verify:
@@ -102,15 +93,12 @@ rule discrepancy_verify:
     log:
         f"{DQ_OUT}/logs/verify.log",
     params:
-        py=DQ_PY,
         dcfg=DQ_JSON,
         engine=DQ_ENGINE,
-        # tests at a time: each takes RANKS of the job's threads
-        workers=lambda wildcards, threads: max(1, threads // RANKS),
+    # tests at a time: threads // RANKS (each takes RANKS of the job's threads)
     threads: workflow.cores
-    shell:
-        "{params.py} -m discrepancy verify --fit {input.fit:q} --dcfg {params.dcfg:q} --engine {params.engine:q} "
-        "--workers {params.workers} --out {output:q} > {log:q} 2>&1"
+    script:
+        "../discrepancy/jobs.py"
 
 
 rule discrepancy_report:
@@ -129,9 +117,6 @@ rule discrepancy_report:
     log:
         f"{DQ_OUT}/logs/report.log",
     params:
-        py=DQ_PY,
         dcfg=DQ_JSON,
-    shell:
-        "{params.py} -m discrepancy report --measured {input.measured:q} --runs {input.runs:q} "
-        "--fit {input.fit:q} --verify {input.verify:q} --dcfg {params.dcfg:q} "
-        "--out-dir $(dirname {output.json:q}) > {log:q} 2>&1"
+    script:
+        "../discrepancy/jobs.py"

@@ -1,5 +1,5 @@
 # Stage: Figures 4-7 of the paper from the study stages' outputs (postprocess/figures.py).
-# Included after postprocess.smk, whose PP, PP_CASES, PP_LABELS and pp_layout it uses.
+# PP, PP_CASES, PP_LABELS, pp_layout and _fig_params: rules/common.smk.
 
 FIG_DIR = f"{RESULTS}/figures"
 # the placed penetrator meshes, outlined in Figures 6 and 7 (case-major, then stage, then mesh)
@@ -18,7 +18,7 @@ rule fig4:
     params:
         **_fig_params("fig4"),
     script:
-        "../postprocess/scripts/figures.py"
+        "../postprocess/jobs.py"
 
 
 rule fig5:
@@ -34,7 +34,7 @@ rule fig5:
     params:
         **_fig_params("fig5"),
     script:
-        "../postprocess/scripts/figures.py"
+        "../postprocess/jobs.py"
 
 
 rule fig6:
@@ -50,7 +50,7 @@ rule fig6:
     params:
         **_fig_params("fig6"),
     script:
-        "../postprocess/scripts/figures.py"
+        "../postprocess/jobs.py"
 
 
 rule fig7:
@@ -67,7 +67,7 @@ rule fig7:
     params:
         **_fig_params("fig7"),
     script:
-        "../postprocess/scripts/figures.py"
+        "../postprocess/jobs.py"
 
 
 rule figures:

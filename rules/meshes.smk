@@ -4,7 +4,6 @@
 # max_element_size_mm null = from the scale's sample PSD), so the files live in
 # {results_root}/{scale}/meshes/: a coarse-grained scale gets a coarse mesh.
 
-MESH_DIR = f"{RESULTS}/meshes"
 MESH_CASES = sorted(CFG["cases"])
 
 
@@ -27,7 +26,7 @@ rule mesh_penetrators:
     log:
         f"{MESH_DIR}/mesh_penetrators.log",
     script:
-        "../meshes/build.py"
+        "../meshes/jobs.py"
 
 
 rule meshes:

@@ -30,7 +30,7 @@ rule burial:
         cfg=STUDY_CFG,
     threads: RANKS
     script:
-        "../study_runs/snake_stage.py"
+        "../study_runs/jobs.py"
 
 
 rule opening:
@@ -51,7 +51,7 @@ rule opening:
         cfg=STUDY_CFG,
     threads: RANKS
     script:
-        "../study_runs/snake_stage.py"
+        "../study_runs/jobs.py"
 
 
 rule uplift:
@@ -72,7 +72,7 @@ rule uplift:
         cfg=STUDY_CFG,
     threads: RANKS
     script:
-        "../study_runs/snake_stage.py"
+        "../study_runs/jobs.py"
 
 
 rule study:

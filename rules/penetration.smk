@@ -2,10 +2,7 @@
 # prepared bed. Deck liggghts_inputs/in.penetration.liggghts, driver study_runs
 # (derives the -var values, resumes from restart/ after an interruption, writes
 # forces.csv last). Outputs in results/{scale}/{case}/penetration/.
-from study_runs import smk as study_smk
-
-STUDY_CASES = sorted(CFG["cases"])
-STUDY_CFG = study_smk.settings(CFG)
+# STUDY_CASES, STUDY_CFG, study_smk (path helpers) and MESH_DIR: rules/common.smk.
 
 
 rule penetration:
@@ -26,4 +23,4 @@ rule penetration:
         cfg=STUDY_CFG,
     threads: RANKS
     script:
-        "../study_runs/snake_stage.py"
+        "../study_runs/jobs.py"

@@ -1,11 +1,7 @@
 # Stage: post-processing. summary.csv (the default target) and VTK files for
 # ParaView from the study stages' outputs; the figures are in figures.smk.
-# Paths of the study stages' files come from postprocess/layout.py (one place).
-from postprocess import layout as pp_layout
-
-PP = CFG["postprocess"]
-PP_CASES = list(CFG.get("cases") or {})
-PP_LABELS = {c: str((CFG["cases"][c] or {}).get("label", c)) for c in PP_CASES}
+# Paths of the study stages' files come from postprocess/layout.py (one place,
+# pp_layout); PP, PP_CASES and PP_LABELS: rules/common.smk.
 
 
 rule summary:
@@ -22,7 +18,7 @@ rule summary:
         cases=PP_CASES,
         settings=PP,
     script:
-        "../postprocess/scripts/summary.py"
+        "../postprocess/jobs.py"
 
 
 rule vtk_stage:
@@ -40,7 +36,7 @@ rule vtk_stage:
     wildcard_constraints:
         stage="|".join(pp_layout.STAGES),
     script:
-        "../postprocess/scripts/vtk.py"
+        "../postprocess/jobs.py"
 
 
 rule vtk:

@@ -7,6 +7,8 @@ SAMPLE_DIR = f"{RESULTS}/sample"
 
 
 rule prepare_sample:
+    conda:
+        "../envs/burrow.yaml"
     input:
         engine=ENGINE,
         decks=[
@@ -29,11 +31,8 @@ rule prepare_sample:
     log:
         f"{SAMPLE_DIR}/prepare_sample.log",
     threads: RANKS
-    run:
-        from sample_prep.prepare import prepare
-
-        # engine.mpi_ranks itself, not `threads` (Snakemake caps that at --cores silently)
-        prepare(params.cfg, Path(output.report).parent, binary=input.engine, ranks=RANKS, log_path=log[0])
+    script:
+        "../sample_prep/jobs.py"
 
 
 rule sample:

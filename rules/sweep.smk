@@ -5,7 +5,6 @@
 # uplift) from the scale's one bed with the study's own driver. Runs in
 # results/{scale}/sweep/{method}/{shape}/{stage}/, meshes and their checks in
 # results/{scale}/sweep/meshes/{shape}/; the table and the figure in results/{scale}/sweep/.
-from study_runs import smk as study_smk
 from sweep import shapes as sweep_shapes
 
 SWEEP_DIR = f"{RESULTS}/sweep"
@@ -50,7 +49,7 @@ rule sweep_meshes:
     log:
         f"{SWEEP_MESH}/mesh_penetrators.log",
     script:
-        "../meshes/build.py"
+        "../meshes/jobs.py"
 
 
 rule sweep_shape_check:
@@ -72,7 +71,7 @@ rule sweep_shape_check:
     log:
         f"{SWEEP_MESH}/shape_check.log",
     script:
-        "../sweep/scripts/check_shapes.py"
+        "../sweep/jobs.py"
 
 
 rule sweep_penetration:
@@ -93,7 +92,7 @@ rule sweep_penetration:
         cfg=lambda w: sweep_shapes.one_shape(SWEEP_CFG, w.case),
     threads: RANKS
     script:
-        "../sweep/scripts/stage.py"
+        "../sweep/jobs.py"
 
 
 rule sweep_burial:
@@ -116,7 +115,7 @@ rule sweep_burial:
         cfg=lambda w: sweep_shapes.one_shape(SWEEP_CFG, w.case),
     threads: RANKS
     script:
-        "../sweep/scripts/stage.py"
+        "../sweep/jobs.py"
 
 
 rule sweep_opening:
@@ -137,7 +136,7 @@ rule sweep_opening:
         cfg=lambda w: sweep_shapes.one_shape(SWEEP_CFG, w.case),
     threads: RANKS
     script:
-        "../sweep/scripts/stage.py"
+        "../sweep/jobs.py"
 
 
 rule sweep_uplift:
@@ -158,7 +157,7 @@ rule sweep_uplift:
         cfg=lambda w: sweep_shapes.one_shape(SWEEP_CFG, w.case),
     threads: RANKS
     script:
-        "../sweep/scripts/stage.py"
+        "../sweep/jobs.py"
 
 
 rule sweep_summary:
@@ -176,7 +175,7 @@ rule sweep_summary:
     log:
         f"{SWEEP_DIR}/logs/sweep_summary.log",
     script:
-        "../postprocess/scripts/sweep_summary.py"
+        "../postprocess/jobs.py"
 
 
 rule sweep_figure:
@@ -194,7 +193,7 @@ rule sweep_figure:
     log:
         f"{SWEEP_DIR}/logs/sweep_figure.log",
     script:
-        "../postprocess/scripts/sweep_figure.py"
+        "../postprocess/jobs.py"
 
 
 rule sweep:
