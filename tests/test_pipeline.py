@@ -144,11 +144,9 @@ def test_simulation_jobs_honour_engine_settings_and_declare_their_decks(simulati
                 assert (REPO / f).exists(), f
         if j["rule"] in ("prepare_sample", "penetration", "burial", "opening", "uplift", "discrepancy_design"):
             assert j["threads"] == 2, f"{j['rule']}: threads {j['threads']} != engine.mpi_ranks 2"
-        if j["rule"] == "discrepancy_design":
-            assert '"mpi_ranks": 2' in j["shell"] and "--workers 1" in j["shell"], j["shell"]
         if j["rule"] == "discrepancy_verify":
-            # 4 cores, 2 ranks per triaxial run: 2 runs at a time
-            assert j["threads"] == 4 and "--workers 2" in j["shell"] and '"mpi_ranks": 2' in j["shell"], j["shell"]
+            # 4 cores: 2 triaxial runs at a time of 2 ranks each (discrepancy/jobs.py, tested below)
+            assert j["threads"] == 4, j["threads"]
     # discrepancy_verify waits on the fit's output, and the dry run of `discrepancy` shows it too
     assert seen == set(SIMULATION_DECKS), f"not planned: {set(SIMULATION_DECKS) - seen}"
     assert any(j["rule"] == "engine" and str(engine) in j["output"] for j in jobs)
@@ -167,7 +165,8 @@ def test_discrepancy_and_calibration_runs_use_the_pipelines_engine_settings():
 
     from burrow import triaxial
     from burrow.triaxial import settings as triaxial_settings
-    from calibration import smk as cal_smk
+    from calibration import jobs as cal_jobs
+    from discrepancy import jobs as dq_jobs
     from discrepancy.__main__ import _set_engine
 
     saved = triaxial_settings._CFG
@@ -177,8 +176,27 @@ def test_discrepancy_and_calibration_runs_use_the_pipelines_engine_settings():
     finally:
         triaxial_settings._CFG = saved
     # a calibration fit of 8 threads at 3 ranks a run: 2 runs at a time
-    assert cal_smk._workers(SimpleNamespace(threads=8), {"engine": {"mpi_ranks": 3}}) == 2
-    assert cal_smk._workers(SimpleNamespace(threads=2), {"engine": {"mpi_ranks": 3}}) == 1
+    assert cal_jobs._workers(8, {"engine": {"mpi_ranks": 3}}) == 2
+    assert cal_jobs._workers(2, {"engine": {"mpi_ranks": 3}}) == 1
+    # the discrepancy jobs hand the engine settings to `python -m discrepancy`: one run at a
+    # time in a design job, threads // mpi_ranks at a time in the verification
+    engine = json.dumps({"binary": "/elsewhere/liggghts", "mpi_ranks": 2})
+    calls = []
+    saved_cli, dq_jobs._cli = dq_jobs._cli, calls.append
+    try:
+        params = SimpleNamespace(dcfg="{}", engine=engine)
+        dq_jobs.discrepancy_design(input=SimpleNamespace(measured="m.csv"), output=["runs/baseline.csv"],
+                                   params=params, wildcards=SimpleNamespace(group="baseline"), threads=2, log="x")
+        dq_jobs.discrepancy_verify(input=SimpleNamespace(fit="fit.json"), output=["verify.csv"], params=params,
+                                   wildcards=SimpleNamespace(), threads=4, log="x")
+    finally:
+        dq_jobs._cli = saved_cli
+    design, verify = ([str(a) for a in argv] for argv in calls)
+    for argv in (design, verify):
+        assert argv[argv.index("--engine") + 1] == engine, argv
+    assert design[0] == "design" and design[design.index("--workers") + 1] == "1", design
+    assert verify[0] == "verify" and verify[verify.index("--workers") + 1] == "2", verify
+    assert dq_jobs.verify_workers(1, engine) == 1
 
 
 # ------------------------------------------------------------- the engine's command line
@@ -325,6 +343,109 @@ def test_loading_the_configuration_imports_no_stage_code_nor_scipy():
     )
     p = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=120)
     assert p.returncode == 0 and "ok quick" in p.stdout, p.stdout + p.stderr
+
+
+# ------------------------------------------------------------- how rules call Python
+RULE_FILES = sorted((REPO / "rules").glob("*.smk"))
+# `shell:` runs programs that are not the project's Python: the engine build (make), the nested Snakemake
+SHELL_RULES = {"engine", "paper", "report"}
+
+
+def _rules(path: Path) -> dict[str, dict[str, str]]:
+    """{rule: {directive: its text}} of one rule file."""
+    rules = {}
+    for m in re.finditer(r"^rule (\w+):\n((?:(?:    .*)?\n)*)", path.read_text(), re.MULTILINE):
+        directives = {}
+        for d in re.finditer(r"^    (\w+):(.*)\n((?:        .*\n|\n)*)", m.group(2), re.MULTILINE):
+            directives[d.group(1)] = (d.group(2) + "\n" + d.group(3)).strip()
+        rules[m.group(1)] = directives
+    return rules
+
+
+def _load(path: Path):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(f"_jobs_{path.parent.name}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_every_python_rule_runs_through_its_packages_jobs_module():
+    """One way to call Python from a rule (rules/common.smk, burrow/snakejob.py): `script:`
+    naming ../<package>/jobs.py, which has a function named after the rule; never `run:`,
+    never `shell:` running python; every such rule keeps its log."""
+    seen = set()
+    for path in RULE_FILES:
+        for rule, d in _rules(path).items():
+            assert "run" not in d, f"{path.name}: rule {rule} has a run: block"
+            if "shell" in d:
+                assert rule in SHELL_RULES, f"{path.name}: rule {rule} uses shell: (Python goes through script:)"
+                assert not re.search(r"python|-m |\.py\b", d["shell"], re.IGNORECASE), (rule, d["shell"])
+                continue
+            if "script" not in d:
+                continue  # a target: inputs only
+            m = re.fullmatch(r'"\.\./(\w+)/jobs\.py"', d["script"])
+            assert m, f"{path.name}: rule {rule} has script: {d['script']} (not ../<package>/jobs.py)"
+            assert "log" in d, f"{path.name}: rule {rule} has no log:"
+            jobs = REPO / m.group(1) / "jobs.py"
+            text = jobs.read_text()
+            assert not re.search(r"^from __future__", text, re.MULTILINE)  # Snakemake prepends its preamble
+            assert 'if __name__ == "__main__" and "snakemake" in globals():\n    snakejob.main(snakemake, globals())' in text
+            assert callable(getattr(_load(jobs), rule, None)), f"{jobs.relative_to(REPO)} has no function {rule}"
+            seen.add(rule)
+    # the rules that run Python, all of them seen
+    assert {"mesh_penetrators", "prepare_sample", "penetration", "summary", "calibration_fit",
+            "discrepancy_design", "bench_engine", "cycle_run", "sweep_uplift"} <= seen, seen
+
+
+def test_rule_files_share_names_only_through_common_smk():
+    """A name a rule file defines at top level is used by no other rule file (shared ones live
+    in rules/common.smk, included first)."""
+    files = {p.name: p.read_text() for p in RULE_FILES}
+    snakefile = (REPO / "Snakefile").read_text()
+    assert snakefile.index('include: "rules/common.smk"') < min(
+        snakefile.index(f'include: "rules/{n}"') for n in files if n != "common.smk")
+    for name, text in files.items():
+        if name == "common.smk":
+            continue
+        defined = set(re.findall(r"^([A-Za-z_]\w*)\s*=", text, re.MULTILINE))
+        defined |= set(re.findall(r"^(?:def|from \S+ import \w+ as|import \w+ as) (\w+)", text, re.MULTILINE))
+        for other, other_text in files.items():
+            if other != name:
+                used = defined & set(re.findall(r"\b[A-Za-z_]\w*\b", other_text))
+                assert not used, f"{other} uses {sorted(used)} of {name} (move them to rules/common.smk)"
+
+
+def test_a_failing_job_fails_with_its_traceback_in_the_log(tmp_path):
+    """What every Python rule's job does with an error (burrow/snakejob.py): the traceback in
+    the log, the exception raised again; stdout, stderr and child processes' output in the log."""
+    from types import SimpleNamespace
+
+    from burrow import snakejob
+
+    def ok(output, log, **_):
+        print("to stdout")
+        subprocess.run([sys.executable, "-c", "import sys; print('child out'); print('child err', file=sys.stderr)"],
+                       check=True)
+        Path(output[0]).write_text("done")
+
+    def broken(**_):
+        raise RuntimeError("LIGGGHTS failed in somewhere: ERROR: Lost atoms")
+
+    def job(rule, log):
+        return SimpleNamespace(rule=rule, input=[], output=[str(tmp_path / "out.txt")], params=SimpleNamespace(),
+                               wildcards=SimpleNamespace(), threads=1, log=[str(log)])
+
+    snakejob.main(job("ok", tmp_path / "logs" / "ok.log"), {"ok": ok})
+    text = (tmp_path / "logs" / "ok.log").read_text()
+    assert "to stdout" in text and "child out" in text and "child err" in text and "rule ok: done in" in text, text
+    with pytest.raises(RuntimeError, match="Lost atoms"):
+        snakejob.main(job("broken", tmp_path / "broken.log"), {"broken": broken})
+    text = (tmp_path / "broken.log").read_text()
+    assert "Traceback" in text and "RuntimeError: LIGGGHTS failed in somewhere: ERROR: Lost atoms" in text, text
+    with pytest.raises(LookupError, match="no function for rule 'missing'"):
+        snakejob.main(job("missing", tmp_path / "missing.log"), {})
 
 
 def test_lint_is_clean(tmp_path):
