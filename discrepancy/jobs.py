@@ -37,8 +37,10 @@ def discrepancy_design(input, output, params, wildcards, **_):
           "--engine", params.engine, "--workers", 1, "--out", output[0]])
 
 
-def discrepancy_fit(input, output, params, **_):
-    _cli(["fit", "--measured", input.measured, "--runs", *input.runs, "--dcfg", params.dcfg, "--out", output[0]])
+def discrepancy_fit(input, output, params, threads, **_):
+    _cli(["fit", "--measured", input.measured, "--runs", *input.runs, "--dcfg", params.dcfg,
+          "--engine", params.engine, "--workers", verify_workers(threads, params.engine),
+          "--out", output.fit, "--added-runs", output.added])
 
 
 def discrepancy_verify(input, output, params, threads, **_):

@@ -65,18 +65,27 @@ rule discrepancy_design:
         "../discrepancy/jobs.py"
 
 
+# The fit is adaptive (discrepancy.adaptive_rounds): it runs the DEM runs its rounds add
+# (levels beyond a non-physical bound, the leader at every E*, levels at the fit) and
+# writes them to runs/adaptive.csv, which the report reads with the design's runs.
 rule discrepancy_fit:
     conda:
         "../envs/burrow.yaml"
     input:
         measured=DQ_MEASURED,
         runs=expand(f"{DQ_OUT}/runs/{{group}}.csv", group=DQ_GROUPS),
+        engine=ENGINE,
+        deck=DQ_DECK,
     output:
-        f"{DQ_OUT}/fit.json",
+        fit=f"{DQ_OUT}/fit.json",
+        added=f"{DQ_OUT}/runs/adaptive.csv",
     log:
         f"{DQ_OUT}/logs/fit.log",
     params:
         dcfg=DQ_JSON,
+        engine=DQ_ENGINE,
+    # tests at a time: threads // RANKS (each takes RANKS of the job's threads)
+    threads: workflow.cores
     script:
         "../discrepancy/jobs.py"
 
@@ -106,7 +115,7 @@ rule discrepancy_report:
         "../envs/burrow.yaml"
     input:
         measured=DQ_MEASURED,
-        runs=expand(f"{DQ_OUT}/runs/{{group}}.csv", group=DQ_GROUPS),
+        runs=expand(f"{DQ_OUT}/runs/{{group}}.csv", group=[*DQ_GROUPS, "adaptive"]),
         fit=f"{DQ_OUT}/fit.json",
         verify=f"{DQ_OUT}/verify.csv",
     output:
