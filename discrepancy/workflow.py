@@ -396,15 +396,16 @@ def extend_design(fitres: dict, dcfg: dict) -> dict | None:
     (surrogate BIC). E* has no physical bound in reach; an effect's levels are
     extended up to ``Effect.physical``. The best candidate is also run at every
     E* level (as ``design: factorial`` would), so its fit no longer assumes that
-    its change of the curves is the same at every E*. When nothing of that is
-    left to do, levels are added at the best candidate's fitted E* and theta
-    (a refinement around the fit). Returns the extended configuration, or None
+    its change of the curves is the same at every E*. Once it is, and its fit
+    is inside the box, levels are added at its fitted E* and theta (a
+    refinement around the fit). Returns the extended configuration, or None
     when nothing is left to add.
     """
     d = json.loads(json.dumps(dcfg))
     base = _base(dcfg)
     changed = []
     lead = fitres["candidates"][0]["name"]
+    refine = _factorial(d, lead) and fitres["candidates"][0]["bound_side"] == {"u": 0, "t": 0}
     if not _factorial(d, lead):
         # the leader's interaction with E* is resolved: its levels at every E* level
         d["factorial_candidates"] = list(d.get("factorial_candidates", [])) + [lead]
@@ -431,8 +432,8 @@ def extend_design(fitres: dict, dcfg: dict) -> dict | None:
         level = theta / off if eff.log else (theta - off if off != 0.0 else theta)
         d["effects"][c["name"]]["levels"] = list(d["effects"][c["name"]]["levels"]) + [float(level)]
         changed.append(f"{c['name']} {eff.parameter} = {theta:.4g}")
-    if not changed:
-        changed = _refine_at_fit(d, fitres["candidates"][0], base)
+    if refine:
+        changed += _refine_at_fit(d, fitres["candidates"][0], base)
     if not changed:
         return None
     d["_extended"] = changed

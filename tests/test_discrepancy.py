@@ -201,6 +201,20 @@ def test_adaptive_design_leaves_no_estimate_on_a_box_bound(tmp_path):
     assert "adaptive design, round 1" in (tmp_path / "adaptive" / "report.md").read_text()
 
 
+def test_a_second_round_refines_at_the_fit(tmp_path):
+    d = dcfg_default()
+    d["verify_runner_up"] = False
+    truth = L.EFFECTS["friction"].params(L.baseline_params(d["baseline"]), 20.0)   # inside the box
+    truth["effective_modulus_Pa"] *= 0.7
+    rep = W.run_all(_analytic_case(tmp_path, truth, "fric"), d, tmp_path / "fric",
+                    model=W.DemModel(simulate=_analytic_triaxial), workers=1)
+    assert rep["named_effect"] == "friction"
+    added = [a for r in rep["design"]["rounds"] for a in r["added"]]
+    assert "friction at every E* level" in added and any("(at the fit)" in a for a in added), added
+    assert rep["parameters"]["friction_deg"] == pytest.approx(20.0, abs=0.5)
+    assert rep["parameters"]["effective_modulus_Pa"] == pytest.approx(1.4e8, rel=0.10)
+
+
 def test_the_null_reference_keeps_packing_noise_from_being_named(tmp_path):
     d = dcfg_default()
     d["verify_runner_up"] = False
@@ -231,6 +245,9 @@ def workspace(engine, tmp_path_factory):
     d = dcfg_default()
     d["cache_root"] = cache
     d["verify_runner_up"] = False    # CI budget: the baseline and the winner are verified by DEM
+    # CI budget: one adaptive round (the leader at every E*, levels beyond a bound); the
+    # refinement at the fit of round 2 is tested on the analytic model above
+    d["adaptive_rounds"] = 1
     root = tmp_path_factory.mktemp("discrepancy")
     return {"dcfg": d, "root": root, "model": W.DemModel(d["preset"], cache), "reports": {}}
 
