@@ -3,7 +3,8 @@
 calibration.json: the preset, the measured tests, for each stiffness-ratio
 reading its fitted values and misfit (total and per confining pressure), the
 reading kept (lower misfit), and the paper's Table 1 values with their own
-misfit beside them. calibration.png: (a) q vs axial strain, (b) volumetric
+misfit beside them, and per test (``per_test``) the peak friction angle and the
+maximum dilatancy, measured against fitted. calibration.png: (a) q vs axial strain, (b) volumetric
 strain vs axial strain; measured (markers), fitted (solid), Table 1 (dotted),
 one colour per confining pressure.
 """
@@ -19,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from burrow import triaxial  # noqa: E402
+from burrow.triaxial import strength  # noqa: E402
 from burrow.liggghts import atomic_write_text  # noqa: E402
 
 from . import fit as cfit  # noqa: E402
@@ -97,7 +99,29 @@ def build(fits: Sequence[Mapping], cfg: dict, cache_root=triaxial.CACHE_ROOT) ->
         "table1": _curves(best["table1_evaluation"]["params"], targets, pre, pre["seeds"], cache_root),
         "measured": targets,
     }
+    doc["per_test"] = per_test(curves)
     return doc, curves
+
+
+def per_test(curves: Mapping) -> dict:
+    """Peak friction angle and maximum dilatancy, measured against fitted, per confining stress.
+
+    Read alike on both curves up to the shorter one's last strain
+    (burrow.triaxial.strength); the aims: phi_peak within 1 deg, dilatancy within 20 %.
+    """
+    out = {}
+    for s3, meas in curves["measured"].items():
+        sim = curves["fitted"][s3]
+        top = min(float(meas["axial_strain"].max()), float(sim["axial_strain"].max()))
+        m = strength.summary(meas, float(s3), top)
+        f = strength.summary(sim, float(s3), top)
+        out[f"{float(s3):g}"] = {
+            "test": str(meas["test"].iloc[0]) if "test" in meas else None,
+            "measured": m, "fitted": f,
+            "phi_peak_error_deg": f["phi_peak_deg"] - m["phi_peak_deg"],
+            "dilatancy_rel_error": (f["max_dilatancy"] - m["max_dilatancy"]) / max(abs(m["max_dilatancy"]), 1e-9),
+        }
+    return out
 
 
 def plot(doc: Mapping, curves: Mapping, path: Path, dpi: int = 150) -> None:

@@ -25,18 +25,15 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from burrow.triaxial import strength
+
 FEATURES = ("E50", "q_peak", "eps_peak", "dilatancy", "q_residual")
 DILATANCY_FLOOR = 0.1
-WINDOW = 0.02
+WINDOW = strength.DILATANCY_WINDOW
 
 
-def _clean(x, y):
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
-    order = np.argsort(x, kind="stable")
-    x, y = x[order], y[order]
-    keep = np.concatenate([[True], np.diff(x) > 0])
-    return x[keep], y[keep]
+_clean = strength.clean
+_smooth = strength.smooth
 
 
 def to_grid(curve: pd.DataFrame, grid: np.ndarray, smooth: float = 0.0) -> dict:
@@ -64,23 +61,6 @@ def common_grid(measured: pd.DataFrame, sim_max_strain: float, n: int) -> np.nda
     return np.linspace(0.0, top, int(n))
 
 
-def _smooth(x, y, width):
-    """Moving average over a strain window, on a uniform fine grid.
-
-    The window shrinks towards the ends (symmetric, never padded), so the
-    first points keep their slope and the last ones their level.
-    """
-    fine = np.arange(x[0], x[-1] + 1e-12, 0.001)
-    yf = np.interp(fine, x, y)
-    h = int(round(width / 0.001)) // 2
-    if h >= 1 and len(fine) > 2:
-        c = np.concatenate([[0.0], np.cumsum(yf)])
-        i = np.arange(len(fine))
-        hw = np.minimum(h, np.minimum(i, len(fine) - 1 - i))
-        yf = (c[i + hw + 1] - c[i - hw]) / (2 * hw + 1)
-    return fine, yf
-
-
 def curve_features(curve: pd.DataFrame, top_strain: float, smooth: float = 0.004) -> dict:
     """The features of one test's curve, read up to ``top_strain``.
 
@@ -101,13 +81,7 @@ def curve_features(curve: pd.DataFrame, top_strain: float, smooth: float = 0.004
     else:
         e_half = x[j - 1] + (qp / 2.0 - q[j - 1]) * (x[j] - x[j - 1]) / (q[j] - q[j - 1])
         e50 = qp / 2.0 / e_half if e_half > 0 else float("nan")
-    vx, vv = _smooth(x, v, WINDOW)
-    ic = int(np.argmax(vv))
-    if ic < len(vv) - 2:
-        slope = -np.gradient(vv[ic:], vx[ic:])
-        dil = float(slope.max())
-    else:
-        dil = 0.0
+    dil = strength.max_dilatancy(x, v, WINDOW)
     tail = x >= top_strain - WINDOW
     if tail.sum() < 2:
         tail = np.arange(len(x)) >= len(x) - 2

@@ -153,3 +153,21 @@ def test_recovers_known_friction_from_a_synthetic_target(tmp_path):
     assert abs(got - truth) <= 2.5, f"fitted {got:.2f} deg, truth {truth} deg; tried {tried}"
     assert res["best"]["misfit"] < res["evaluations"][0]["misfit"]  # better than the start (27 deg)
     assert math.isfinite(res["best"]["misfit"])
+
+
+def test_peak_friction_angle_and_dilatancy_of_an_analytic_curve():
+    from burrow.triaxial import strength
+    from calibration import report as crep
+
+    x = np.linspace(0, 0.2, 201)
+    q = 300 * np.minimum(x / 0.05, 1.0)                          # peak q = 300 kPa at sigma3 = 100 kPa
+    ev = np.where(x < 0.02, 0.1 * x, 0.002 - 0.4 * (x - 0.02))   # dilatancy 0.4 after contraction
+    c = pd.DataFrame({"axial_strain": x, "deviator_kPa": q, "volumetric_strain": ev, "test": "t"})
+    s = strength.summary(c, 100.0)
+    assert s["phi_peak_deg"] == pytest.approx(math.degrees(math.asin(300 / 500)), abs=0.05)   # 36.87 deg
+    assert s["max_dilatancy"] == pytest.approx(0.4, rel=0.02)
+    sim = c.assign(deviator_kPa=q * 1.1, volumetric_strain=np.where(x < 0.02, 0.1 * x, 0.002 - 0.5 * (x - 0.02)))
+    pt = crep.per_test({"measured": {100.0: c}, "fitted": {100.0: sim}})["100"]
+    phi_sim = math.degrees(math.asin(330 / 530))
+    assert pt["phi_peak_error_deg"] == pytest.approx(phi_sim - math.degrees(math.asin(0.6)), abs=0.05)
+    assert pt["dilatancy_rel_error"] == pytest.approx(0.25, abs=0.01)
