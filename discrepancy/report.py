@@ -102,10 +102,11 @@ def markdown(rep: dict) -> str:
              f"measurement noise {nz['measurement']['gap']:.4f}^2)"
              + ("; the baseline's gap is within " + f"{rep['none_factor']} x the floor" if rep["gap_within_noise"] else ""))
     if nz.get("null_explained") is not None:
-        L.append(f"- explained gap sqrt(before^2 - after^2) by DEM: {rep['explained_gap']:.4f}; on the noise seeds' "
-                 f"own curves (nothing missing) the best candidate explains "
-                 f"{', '.join(format(v, '.4f') for v in nz['null_explained'])} "
-                 f"(RMS {nz['null_explained_rms']:.4f}); `none` unless the data's exceeds {rep['none_factor']} x that RMS")
+        by = nz.get("null_explained_by", {}).get(rep["best_candidate"], nz["null_explained"])
+        L.append(f"- explained gap sqrt(before^2 - after^2) by DEM ({rep['best_candidate']}): "
+                 f"{rep['explained_gap']:.4f}; on the noise seeds' own curves (nothing missing) it explains "
+                 f"{', '.join(format(v, '.4f') for v in by)} (RMS {rep['null_explained_rms']:.4f}); `none` unless "
+                 f"the data's exceeds {rep['none_factor']} x that RMS")
     design = rep.get("design") or {}
     for r in design.get("rounds", []):
         L.append(f"- adaptive design, round {r['round']}: added {', '.join(r['added'])} ({r['dem_runs']} DEM runs)")

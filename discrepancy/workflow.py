@@ -341,12 +341,14 @@ def _null_explained(prob: Problem, pts: dict, dcfg: dict, bsur: GridSurrogate, s
     Each noise seed's baseline curves (the same model at another packing) are
     taken as data, and the baseline and every candidate are fitted to them
     through the same surrogates. The gap the best candidate explains there,
-    sqrt(gap_baseline^2 - gap_best^2), is what packing noise alone lets an
-    extra parameter absorb: the verdict names an effect only when the measured
-    data's explained gap (by DEM) is ``none_factor`` times larger than its RMS.
+    sqrt(gap_baseline^2 - gap_candidate^2), is what packing noise alone lets
+    that candidate's parameter absorb: the verdict names an effect only when
+    the gap it explains in the measured data (by DEM) is more than
+    ``none_factor`` times its RMS over the seeds.
     """
     n = len(prob.target)
     explained, best = [], []
+    by = {name: [] for name in surrogates}
     for s in dcfg["noise_seeds"]:
         key = ("seeds", 0.0, 0.0, int(s))
         if key not in pts:
@@ -354,11 +356,17 @@ def _null_explained(prob: Problem, pts: dict, dcfg: dict, bsur: GridSurrogate, s
         target = prob.vector(pts[key])
         g0 = math.sqrt(bsur.fit(target, prob.weights, fix_t=0.0)[2] / n)
         fits = {name: math.sqrt(sur.fit(target, prob.weights)[2] / n) for name, sur in surrogates.items()}
+        for name, g in fits.items():
+            by[name].append(math.sqrt(max(0.0, g0 ** 2 - g ** 2)))
         name = min(fits, key=fits.get)
-        explained.append(math.sqrt(max(0.0, g0 ** 2 - fits[name] ** 2)))
+        explained.append(by[name][-1])
         best.append(name)
-    rms = float(np.sqrt(np.mean(np.square(explained)))) if explained else 0.0
-    return {"null_explained": explained, "null_best": best, "null_explained_rms": rms}
+
+    def rms(v):
+        return float(np.sqrt(np.mean(np.square(v)))) if v else 0.0
+
+    return {"null_explained": explained, "null_best": best, "null_explained_rms": rms(explained),
+            "null_explained_by": by, "null_explained_rms_by": {k: rms(v) for k, v in by.items()}}
 
 
 def _at_bound(v, bounds, tol=1e-6):
@@ -542,11 +550,11 @@ def _none_reasons(before: dict, best: dict, best_eval: dict, fitres: dict, dem_s
     """Why the verdict is `none` (empty: the best candidate is named)."""
     nz = fitres["noise"]
     explained = math.sqrt(max(0.0, before["gap"] ** 2 - best_eval["gap"] ** 2))
-    null = float(nz.get("null_explained_rms", 0.0))
+    null = float(nz.get("null_explained_rms_by", {}).get(best["name"], nz.get("null_explained_rms", 0.0)))
     reasons = []
     if explained <= dcfg["none_factor"] * null:
-        reasons.append(f"the gap the best candidate ({best['name']}) explains by DEM, {explained:.4f}, is within "
-                       f"{dcfg['none_factor']} x the {null:.4f} (RMS) that the best candidate explains on the "
+        reasons.append(f"the gap {best['name']} explains by DEM, {explained:.4f}, is within "
+                       f"{dcfg['none_factor']} x the {null:.4f} (RMS) that it explains on the "
                        "noise seeds' own curves, where nothing is missing")
     if fitres["candidates"][0]["score"] >= fitres["baseline"]["score"] or \
             dem_score[best["name"]] >= dem_score["baseline"]:
@@ -625,7 +633,8 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
         "verdict_note": _verdict_note(named, before, after, best, best_eval, floor, within_noise),
         "gap_within_noise": within_noise,
         "explained_gap": math.sqrt(max(0.0, before["gap"] ** 2 - best_eval["gap"] ** 2)),
-        "null_explained_rms": fitres["noise"].get("null_explained_rms"),
+        "null_explained_rms": fitres["noise"].get("null_explained_rms_by", {}).get(
+            best["name"], fitres["noise"].get("null_explained_rms")),
         "improvement_within_noise": bool(before["gap"] - best_eval["gap"] <= floor),
         "best_candidate": best["name"],
         "best_candidate_parameters": best["parameters"],

@@ -225,8 +225,8 @@ properties:
         default: 2.0
         description: >-
           `none` is named when the gap the best candidate explains by DEM, sqrt(gap_before^2 -
-          gap_after^2), is at most none_factor x the RMS of what the best candidate explains on
-          the noise seeds' own curves (the baseline at other packings, where nothing is missing;
+          gap_after^2), is at most none_factor x the RMS of what that candidate explains on the
+          noise seeds' own curves (the baseline at other packings, where nothing is missing;
           fitted through the same surrogates). `gap_within_noise` reports the baseline's gap
           against none_factor x the noise floor sqrt(DEM seed gap^2 + measurement noise^2).
       feature_tolerance:
