@@ -137,6 +137,15 @@ def vertical_on_mesh(contacts: np.ndarray, mesh: int) -> float:
     return float(-np.sum(c[:, 11])) if c.size else 0.0
 
 
+def tangential_sum(contacts: np.ndarray, mesh: int) -> float:
+    """Sum over a mesh's contacts of |tangential force| (force minus its normal part)
+    in one dump snapshot: what bounds the dump's spin-rotation offset (forces_table)."""
+    if contacts.size == 0:
+        return 0.0
+    c = contacts[contacts[:, 6] == mesh]
+    return float(np.sum(np.linalg.norm(c[:, 9:12] - c[:, 12:15], axis=1))) if c.size else 0.0
+
+
 @dataclass
 class Kinematics:
     """What the stage prescribes, to turn time into displacement and opening."""
@@ -159,7 +168,12 @@ def forces_table(raw: np.ndarray, walls: dict[int, np.ndarray], shell_normals: n
     dinc = 2.0 * dr / kin.w3_m
     # vertical forces from the same contact dump as F_exp (full precision, and
     # right at a run's set-up step, where fix mesh/surface/stress reports 0);
-    # away from set-up steps they equal the ave/time columns (tests check it)
+    # away from set-up steps they equal the ave/time columns to within the
+    # file's 6 digits plus sum|Ft| x |dphi|: compute wall/gran/local re-evaluates
+    # each contact at output time from its stored shear, which rrlinear
+    # (spinRotation on) has already turned by this step's dphi = 1/2 omega.n dt
+    # (the state the next step starts from), while the fix sums the force that
+    # acted; F_exp (normal parts) is not affected (tests check both)
     foot = np.array([vertical_on_mesh(walls[s], FOOT) if s in walls else np.nan for s in steps])
     shell = np.array([vertical_on_mesh(walls[s], SHELL) if s in walls else np.nan for s in steps])
     qc = foot / area / 1000.0

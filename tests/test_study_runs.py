@@ -23,6 +23,7 @@ Tolerances, and why:
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import subprocess
@@ -233,20 +234,36 @@ def test_every_stage_writes_its_files(quick_study):
 
 @pytest.mark.engine
 @pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
-@pytest.mark.xfail(reason="open regression of this stop: the dump sums and fix mesh/surface/stress now differ "
-                          "by up to 6.5e-5 (relative) in the quick penetration, more than the 6 printed digits "
-                          "explain, and by whole forces in some opening rows; not located (see the closing note)",
-                   strict=False)
 def test_dump_sums_equal_the_mesh_stress_fix(quick_study):
     """foot/shell forces of forces.csv (summed from the contact dump) equal the
     forces fix mesh/surface/stress reports (ave/time file), except at a run's
-    set-up step where the fix reports 0."""
+    set-up step where the fix reports 0, within what separates the two:
+
+    * the ave/time file prints 6 significant digits (%g): 5e-6 relative;
+    * compute wall/gran/local re-evaluates each contact at output time from its
+      stored shear (no increment), and rrlinear with spinRotation on has by then
+      turned that stored shear by this step's dphi = 1/2 (omega . n) dt about the
+      normal (after the tangential model used it: the state the next step starts
+      from). So a contact's dumped force differs from the applied one by at most
+      |Ft| |dphi|, and a row by at most sum |Ft| x max |dphi|. Measured on quick
+      runs: max |difference| / sum |Ft| = 3.1e-4 rad (penetration; 1/2 omega.n
+      about 10 rad/s), and 4e-6 relative (the print) with spinRotation off.
+      The bound takes |omega . n| <= 100 rad/s (a 3.75 mm grain whose surface
+      moves at 0.375 m/s, about 4x the penetrator), i.e. dphi <= 50 dt."""
     for stage in ("penetration", "opening", "uplift"):
-        raw = F.read_raw(quick_study["dir"] / stage / "forces_raw.0.txt")
+        sdir = quick_study["dir"] / stage
+        raw = F.read_raw(sdir / "forces_raw.0.txt")
+        walls = F.read_local_dump(sdir / "wall_contacts.0.dump")
+        dphi_max = 0.5 * 100.0 * json.loads((sdir / "stage_report.json").read_text())["dt_s"]
         f = quick_study[stage]
         rows = raw[:, 0] > 0
-        assert np.allclose(f["foot_force_N"][rows], raw[rows, 7], rtol=1e-5, atol=1e-6), stage
-        assert np.allclose(f["shell_force_N"][rows], raw[rows, 4], rtol=1e-5, atol=1e-6), stage
+        for col, fix_col, mesh in (("foot_force_N", 7, F.FOOT), ("shell_force_N", 4, F.SHELL)):
+            # the rows pair the same steps (a row from another step would differ by whole forces)
+            assert np.array_equal(f["step"][rows], raw[rows, 0]), stage
+            sum_ft = np.array([F.tangential_sum(walls[int(st)], mesh) for st in raw[rows, 0]])
+            bound = 5e-6 * np.abs(raw[rows, fix_col]) + 1e-6 + dphi_max * sum_ft
+            diff = np.abs(f[col][rows] - raw[rows, fix_col])
+            assert np.all(diff <= bound), (stage, col, float(np.max(diff / bound)))
 
 
 @pytest.mark.engine
