@@ -190,9 +190,11 @@ def test_porosity_of_a_cubic_lattice():
 
 # ---------------------------------------------------------------- the quick bed
 @pytest.mark.engine
-@pytest.mark.xfail(reason="open regression of this stop: with the contact law's timestep (x1.67) the quick bed's "
-                          "deposition trials both stop at deposition_time_s and reach core porosity 0.4286 / 0.4279 "
-                          "at 7 / 1.75 deg; the bed ends at 0.4246 against 0.412 +- 0.01 (see the closing note)",
+@pytest.mark.xfail(reason="open regression, cause located: no quick deposition trial settles by deposition_time_s "
+                          "0.3 s (force ratio 0.15-0.27 against 0.05, bed still compacting: 0.4286 at 0.3 s, 0.399 "
+                          "settled at 0.7 s), so the porosity follows the time, not the friction; the fix (physical "
+                          "deck intervals, deposition to 1.0 s, first trial 15 deg: 0.4130) changes the bed and waits "
+                          "for the regression references to be re-measured (see the closing note)",
                    strict=False)
 def test_quick_bed_porosity(quick_bed):
     r = quick_bed.report
