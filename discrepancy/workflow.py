@@ -434,10 +434,9 @@ def extend_design(fitres: dict, dcfg: dict) -> dict | None:
         theta = _next_level(thetas, side, log=eff.log)
         lo, hi = eff.physical
         theta = min(max(theta, lo), hi)
-        if theta in set(np.round(thetas, 12)) or (side > 0 and theta <= thetas.max()) or \
-                (side < 0 and theta >= thetas.min()):
+        if (side > 0 and theta <= thetas.max()) or (side < 0 and theta >= thetas.min()):
             continue  # the box already reaches the physical bound
-        level = theta / off if eff.log else (theta - off if off != 0.0 else theta)
+        level = _config_level(eff, off, theta)
         d["effects"][c["name"]]["levels"] = list(d["effects"][c["name"]]["levels"]) + [float(level)]
         changed.append(f"{c['name']} {eff.parameter} = {theta:.4g}")
     if refine:
@@ -471,10 +470,15 @@ def _refine_at_fit(d: dict, lead: dict, base: dict) -> list[str]:
     t = math.log(lead["theta"] / off) if eff.log else lead["theta"]
     if _far_from(t_levels, t):
         theta = lead["theta"]
-        level = theta / off if eff.log else (theta - off if off != 0.0 else theta)
+        level = _config_level(eff, off, theta)
         d["effects"][lead["name"]]["levels"] = list(d["effects"][lead["name"]]["levels"]) + [float(level)]
         changed.append(f"{lead['name']} {eff.parameter} = {theta:.4g} (at the fit)")
     return changed
+
+
+def _config_level(eff, off: float, theta: float) -> float:
+    """theta as the configuration writes its levels (library.design_levels reads them back)."""
+    return theta / off if eff.log else (theta - off if off != 0.0 else theta)
 
 
 def _run_key(j) -> tuple:
@@ -545,11 +549,10 @@ def _evaluate(prob: Problem, tests: dict, by_s3: dict, meas_feat: pd.DataFrame) 
             "features": feats.reset_index().to_dict(orient="records")}
 
 
-def _none_reasons(before: dict, best: dict, best_eval: dict, fitres: dict, dem_score: dict,
-                  dcfg: dict) -> list[str]:
+def _none_reasons(before: dict, best: dict, best_eval: dict, explained: float, fitres: dict,
+                  dem_score: dict, dcfg: dict) -> list[str]:
     """Why the verdict is `none` (empty: the best candidate is named)."""
     nz = fitres["noise"]
-    explained = math.sqrt(max(0.0, before["gap"] ** 2 - best_eval["gap"] ** 2))
     null = float(nz.get("null_explained_rms_by", {}).get(best["name"], nz.get("null_explained_rms", 0.0)))
     reasons = []
     if explained <= dcfg["none_factor"] * null:
@@ -609,7 +612,8 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
     best, runner = order[0], (order[1] if len(order) > 1 else None)
     best_eval = evals[best["name"]]
     floor = fitres["noise"]["floor"]
-    reasons = _none_reasons(before, best, best_eval, fitres, dem_score, dcfg)
+    explained = math.sqrt(max(0.0, before["gap"] ** 2 - best_eval["gap"] ** 2))
+    reasons = _none_reasons(before, best, best_eval, explained, fitres, dem_score, dcfg)
     named = "none" if reasons else best["name"]
     within_noise = before["gap"] <= dcfg["none_factor"] * floor
     after = before if named == "none" else best_eval
@@ -632,7 +636,7 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
         "none_reasons": reasons,
         "verdict_note": _verdict_note(named, before, after, best, best_eval, floor, within_noise),
         "gap_within_noise": within_noise,
-        "explained_gap": math.sqrt(max(0.0, before["gap"] ** 2 - best_eval["gap"] ** 2)),
+        "explained_gap": explained,
         "null_explained_rms": fitres["noise"].get("null_explained_rms_by", {}).get(
             best["name"], fitres["noise"].get("null_explained_rms")),
         "improvement_within_noise": bool(before["gap"] - best_eval["gap"] <= floor),
