@@ -198,4 +198,11 @@ scales:
   medium:
     sample:                          # 40,000 particles at the paper's PSD: D 0.19 m, bed 0.19 m
       particles: 40000
-  paper: {}
+  paper:
+    sample:
+      # local particle refinement (issue 11, lever 3): the paper's grains (PSD x 25) within
+      # 6 cm of the axis (4 fusiform shell radii, 10 D50), x 3 coarser beyond, in the paper's
+      # chamber of the uniform 343,125-grain bed (0.38 m across, 0.38 m deep): 45,273 grains.
+      # The uniform bed, for validation: --config set="sample.refinement_radius_m=null"
+      refinement_radius_m: 0.06
+      coarse_factor: 3

@@ -141,10 +141,14 @@ def surface_height(x, y, z, r, R, d50, d_max) -> float:
     return float(maxima.mean())
 
 
-def porosities(atoms: dict, R: float, d50: float, margin_d50: float) -> dict:
+def porosities(atoms: dict, R: float, d50: float, margin_d50: float, chamber_radius: float | None = None) -> dict:
+    """Core porosity inside radius R (less the margin), bulk porosity of the whole
+    chamber (``chamber_radius``, default R: a refined bed measures its core in the
+    fine zone but its bulk over the chamber)."""
     x, y, z, r = atoms["x"], atoms["y"], atoms["z"], atoms["radius"]
+    Rc = R if chamber_radius is None else chamber_radius
     d_max = 2 * float(r.max())
-    zs = surface_height(x, y, z, r, R, d50, d_max)
+    zs = surface_height(x, y, z, r, Rc, d50, d_max)
     m = margin_d50 * d50
     rc, z0, z1 = R - m, m, zs - m
     if rc <= 0 or z1 <= z0:
@@ -155,7 +159,7 @@ def porosities(atoms: dict, R: float, d50: float, margin_d50: float) -> dict:
     return {
         "surface_z_m": zs,
         "porosity_core": 1.0 - vs_core / v_region,
-        "porosity_bulk": 1.0 - vs_all / (math.pi * R * R * zs),
+        "porosity_bulk": 1.0 - vs_all / (math.pi * Rc * Rc * zs),
         "core_region": {"radius_m": rc, "z_min_m": z0, "z_max_m": z1, "margin_m": m},
         "particles_in_core": int(np.sum((np.hypot(x, y) < rc) & (z > z0) & (z < z1))),
     }

@@ -17,6 +17,16 @@ Geometry (z up, chamber axis = z axis, bottom at z = 0):
   expected bed height + headroom (headroom defaults to the longest penetrator +
   d_max), so that a penetrator with its tip at the surface fits under the lid.
 
+Local particle refinement (issue 11, lever 3; McDowell, Falagush & Yu 2012): with
+``refinement_radius_m`` set, the bed keeps the uniform bed's chamber and solid
+volume (from ``particles``), but only the grains within that radius of the axis
+keep the PSD x ``psd_scale_factor``; those beyond it are the same grading x
+``coarse_factor`` more (fewer grains for the same solid). Each zone has its own
+generation lattice: fine sites at least a_f/2 inside the zone radius, coarse
+sites at least a_c/2 outside it, so no grain straddles the interface at the
+start, and one radius factor s0 for both (the expansion grows every radius by
+the same factor). The bed's porosity is measured (and tuned) in the fine zone.
+
 Timestep: the contact law's rule (:func:`burrow.contact.timestep`): the smallest
 drawn particle (density x density_scaling) against its stiffest contact, a wall
 contact (kn = pi r_min E*, or ks where kn/ks < 1).
@@ -105,6 +115,15 @@ class Plan:
     penetrator_length_m: float
     penetrator_source: str
     warnings: list = field(default_factory=list)
+    #: per particle: 0 = the fine zone (or a uniform bed), 1 = the coarse zone
+    zone: np.ndarray | None = None
+    #: None (uniform bed) or {"radius_m", "coarse_factor", "coarse_psd", "uniform_particles"}
+    refinement: dict | None = None
+
+    @property
+    def measure_radius_m(self) -> float:
+        """Radius of the region whose porosity is the bed's (the fine zone when refined)."""
+        return self.chamber_radius_m if self.refinement is None else float(self.refinement["radius_m"])
 
     @property
     def n(self) -> int:
@@ -134,6 +153,20 @@ class Plan:
             "r_max_m": self.r_max,
             "timestep_s": self.timestep_s,
             "chamber_shell_diameters": 2 * self.chamber_radius_m / self.shell_diameter_m,
+        } | self.refinement_summary()
+
+    def refinement_summary(self) -> dict:
+        """The zones of a refined bed (empty for a uniform one)."""
+        if self.refinement is None:
+            return {}
+        ref, zone = self.refinement, self.zone
+        return {
+            "refinement_radius_m": float(ref["radius_m"]),
+            "coarse_factor": float(ref["coarse_factor"]),
+            "fine_particles": int(np.sum(zone == 0)),
+            "coarse_particles": int(np.sum(zone == 1)),
+            "uniform_particles": int(ref["uniform_particles"]),
+            "coarse_d50_m": psdmod.d50(ref["coarse_psd"]) * 1e-3,
         }
 
 
@@ -170,14 +203,10 @@ def geometry(cfg: dict, solid_volume_m3: float, d_max_m: float) -> dict:
     # wall, so the reduced particles (diameter <= 0.95 a) touch nothing at the start
     # and the walls push the grown ones inwards during the expansion
     a = (solid_volume_m3 / ((1.0 - n_gen) * n)) ** (1.0 / 3.0)
-    r_lat = R - 0.5 * a
     if not R > d_max_m:
         raise _err("chamber_diameter_m", D, f"> the largest particle diameter {d_max_m:.4g} m")
-    m = int(math.ceil(r_lat / a)) + 1
-    g = np.arange(-m, m + 1) * a
-    X, Y = np.meshgrid(g, g, indexing="ij")
-    inside = X**2 + Y**2 <= r_lat**2
-    per_layer = int(inside.sum())
+    lattice_xy = _lattice_xy(a, 0.0, R)
+    per_layer = len(lattice_xy)
     if per_layer < 1:
         raise _err("chamber_diameter_m", D, "wide enough for one lattice site per layer")
     layers = int(math.ceil(n / per_layer))
@@ -199,8 +228,70 @@ def geometry(cfg: dict, solid_volume_m3: float, d_max_m: float) -> dict:
             raise _err("particles", n, f"fewer: generation at sample.expansion_porosity = {n_gen} needs "
                        f"{h_gen:.4g} m, more than sample.chamber_height_m = {H}")
     return {"D": D, "R": R, "H": H, "h_bed": h_bed, "a": a, "h_gen": h_gen, "layers": layers,
-            "per_layer": per_layer, "lattice_xy": np.column_stack([X[inside], Y[inside]]),
+            "per_layer": per_layer, "lattice_xy": lattice_xy,
             "shell_diameter_m": w_shell, "penetrator_length_m": l_pen}
+
+
+def _lattice_xy(a: float, r_in: float, r_out: float) -> np.ndarray:
+    """(x, y) of a square lattice of spacing a whose cells lie in the annulus
+    r_in + a/2 <= rho <= r_out - a/2 (r_in = 0: the disc rho <= r_out - a/2)."""
+    r_lat = r_out - 0.5 * a
+    m = int(math.ceil(r_lat / a)) + 1
+    g = np.arange(-m, m + 1) * a
+    X, Y = np.meshgrid(g, g, indexing="ij")
+    rr = X**2 + Y**2
+    inside = rr <= r_lat**2
+    if r_in > 0:
+        inside &= rr >= (r_in + 0.5 * a) ** 2
+    return np.column_stack([X[inside], Y[inside]])
+
+
+def lattice_spacing(solid_volume_m3: float, n: int, expansion_porosity: float) -> float:
+    """Spacing at which n full-size grains of that solid volume fill the lattice at
+    the expansion porosity."""
+    return (solid_volume_m3 / ((1.0 - expansion_porosity) * n)) ** (1.0 / 3.0)
+
+
+def _place(rng: np.random.Generator, diam: np.ndarray, xy: np.ndarray, a: float, s0: float,
+           r_in: float, r_out: float) -> tuple[np.ndarray, float]:
+    """Centres for ``diam`` on the lattice ``xy`` (layer by layer, a seeded random
+    choice of sites, a seeded jitter) and the generation height. A jitter that
+    would take a grain (at s0 x its radius) across r_in or r_out is dropped: the
+    site itself keeps a/2 >= s0 d/2 from both."""
+    n = diam.size
+    layers = int(math.ceil(n / len(xy)))
+    z = 0.5 * a + a * np.arange(layers)
+    sites = np.column_stack([np.tile(xy, (len(z), 1)), np.repeat(z, len(xy))])
+    pick = np.sort(rng.choice(len(sites), size=n, replace=False))
+    sites = sites[pick]
+    # small seeded jitter so the lattice does not imprint a crystal on the bed
+    jitter = 0.5 * (a - s0 * diam[:, None]) * (rng.random((n, 3)) * 2 - 1)
+    moved = sites + jitter
+    rho, half = np.hypot(moved[:, 0], moved[:, 1]), 0.5 * s0 * diam
+    out = rho + half > r_out
+    if r_in > 0:
+        out |= rho - half < r_in
+    moved[out, :2] = sites[out, :2]
+    return moved, layers * a
+
+
+def _refinement_settings(s: dict) -> tuple[float, float] | None:
+    """(radius, coarse factor) of a refined bed, or None for a uniform one."""
+    if s.get("refinement_radius_m") is None:
+        return None
+    c = float(s.get("coarse_factor", 2.0))
+    if not 1.0 <= c <= 10.0:
+        raise _err("coarse_factor", c, "range [1, 10]")
+    return float(s["refinement_radius_m"]), c
+
+
+def _check_refinement_radius(r_f: float, R: float, a_f: float, a_c: float) -> None:
+    """Both zones must hold at least two lattice cells across."""
+    lo, hi = 2.0 * a_f, R - 2.0 * a_c
+    if not lo <= r_f <= hi:
+        allowed = f"range [{lo:.4g}, {hi:.4g}] m for this chamber and grading" if lo < hi else \
+            "none: the chamber is too narrow for two zones (use a smaller coarse_factor)"
+        raise _err("refinement_radius_m", r_f, allowed)
 
 
 def check_settings(cfg: dict) -> None:
@@ -213,7 +304,14 @@ def check_settings(cfg: dict) -> None:
     except ValueError as e:
         raise ConfigError(str(e)) from None
     vs = int(s["particles"]) * psdmod.mean_volume_m3(p)
-    geometry(cfg, vs, p.d_max_mm * 1e-3)
+    geo = geometry(cfg, vs, p.d_max_mm * 1e-3)
+    ref = _refinement_settings(s)
+    if ref is not None:
+        r_f, c = ref
+        n_gen = float(s["expansion_porosity"])
+        pc = psdmod.scaled(float(s["psd_scale_factor"]) * c, s["truncate_below_mm"])
+        a_c = lattice_spacing(psdmod.mean_volume_m3(pc), 1, n_gen)
+        _check_refinement_radius(r_f, geo["R"], geo["a"], a_c)
 
 
 def make_plan(cfg: dict) -> Plan:
@@ -227,21 +325,20 @@ def make_plan(cfg: dict) -> Plan:
     vs = float(np.sum(np.pi / 6.0 * diam**3))
     geo = geometry(cfg, vs, float(diam.max()))
     R, a = geo["R"], geo["a"]
-    # lattice sites: layer by layer, then a seeded random choice of N sites
-    xy = geo["lattice_xy"]
-    z = 0.5 * a + a * np.arange(geo["layers"])
-    sites = np.column_stack([np.tile(xy, (len(z), 1)), np.repeat(z, len(xy))])
-    pick = np.sort(rng.choice(len(sites), size=n, replace=False))
-    sites = sites[pick]
-    # small seeded jitter so the lattice does not imprint a crystal on the bed
-    s0 = min(1.0, 0.95 * a / float(diam.max()))
-    jitter = 0.5 * (a - s0 * diam[:, None]) * (rng.random((n, 3)) * 2 - 1)
-    moved = sites + jitter
-    # a jitter that would put a particle through the cylinder wall is dropped
-    # (the lattice site itself keeps a/2 >= d0/2 from the wall)
-    out = np.hypot(moved[:, 0], moved[:, 1]) + 0.5 * s0 * diam > R
-    moved[out, :2] = sites[out, :2]
-    sites = moved
+    ref = _refinement_settings(s)
+    refinement, zone, h_gen = None, np.zeros(n, dtype=np.int8), geo["h_gen"]
+    if ref is None:
+        s0 = min(1.0, 0.95 * a / float(diam.max()))
+        sites, _ = _place(rng, diam, geo["lattice_xy"], a, s0, 0.0, R)
+    else:
+        diam, sites, zone, h_gen, refinement = _refined_bed(s, rng, diam, vs, geo, ref)
+        s0 = refinement.pop("s0")
+    H = geo["H"]
+    if h_gen > H:
+        if s.get("chamber_height_m") is not None:
+            raise _err("particles", n, f"fewer: the refined bed's generation needs {h_gen:.4g} m, more than "
+                       f"sample.chamber_height_m = {H}")
+        H = h_gen
     rho = contact["density_kg_m3"] * float(s["density_scaling"])
     dt = contact_law.timestep(contact["timestep_fraction"], 0.5 * float(diam.min()), rho,
                               contact["effective_modulus_Pa"], contact["kratio_kn_over_ks"])
@@ -256,12 +353,42 @@ def make_plan(cfg: dict) -> Plan:
         warnings.warn(msg, ChamberWarning, stacklevel=2)
     return Plan(
         scale=cfg.get("scale", "quick"), settings=dict(s), contact=contact, psd=p, diameters_m=diam,
-        chamber_radius_m=R, chamber_height_m=geo["H"], bed_height_expected_m=geo["h_bed"],
-        lattice_spacing_m=a, initial_radius_factor=s0, sites=sites, generation_height_m=geo["h_gen"],
+        chamber_radius_m=R, chamber_height_m=H, bed_height_expected_m=geo["h_bed"],
+        lattice_spacing_m=a, initial_radius_factor=s0, sites=sites, generation_height_m=h_gen,
         timestep_s=dt, density_kg_m3=rho, gravity_deck_m_s2=float(s["gravity_m_s2"]) / float(s["density_scaling"]),
         skin_m=float(s["skin_d50"]) * d50, shell_diameter_m=geo["shell_diameter_m"],
         penetrator_length_m=geo["penetrator_length_m"], penetrator_source=penetrator_size(cfg)[2], warnings=warn,
+        zone=zone, refinement=refinement,
     )
+
+
+def _refined_bed(s: dict, rng: np.random.Generator, diam: np.ndarray, vs: float, geo: dict,
+                 ref: tuple[float, float]):
+    """The two zones of a refined bed from the uniform bed's draw ``diam``.
+
+    Fine zone: the first n (R_f/R)^2 grains of the uniform draw (a random subset,
+    the draw has no order). Coarse zone: the grading x coarse_factor, as many
+    grains as carry the uniform bed's solid beyond R_f."""
+    r_f, c = ref
+    R, n_gen = geo["R"], float(s["expansion_porosity"])
+    frac = (r_f / R) ** 2
+    fine = diam[: max(1, int(round(diam.size * frac)))]
+    pc = psdmod.scaled(float(s["psd_scale_factor"]) * c, s["truncate_below_mm"])
+    n_c = max(1, int(round(vs * (1.0 - frac) / psdmod.mean_volume_m3(pc))))
+    coarse = psdmod.sample_diameters(pc, n_c, rng)
+    vol = lambda d: float(np.sum(np.pi / 6.0 * d**3))  # noqa: E731
+    a_f = lattice_spacing(vol(fine), fine.size, n_gen)
+    a_c = lattice_spacing(vol(coarse), coarse.size, n_gen)
+    _check_refinement_radius(r_f, R, a_f, a_c)
+    # one radius factor for both zones: the expansion grows every radius alike
+    s0 = min(1.0, 0.95 * a_f / float(fine.max()), 0.95 * a_c / float(coarse.max()))
+    xy_f, xy_c = _lattice_xy(a_f, 0.0, r_f), _lattice_xy(a_c, r_f, R)
+    sites_f, h_f = _place(rng, fine, xy_f, a_f, s0, 0.0, r_f)
+    sites_c, h_c = _place(rng, coarse, xy_c, a_c, s0, r_f, R)
+    zone = np.concatenate([np.zeros(fine.size, np.int8), np.ones(coarse.size, np.int8)])
+    info = {"radius_m": r_f, "coarse_factor": c, "coarse_psd": pc, "uniform_particles": int(diam.size),
+            "fine_lattice_m": a_f, "coarse_lattice_m": a_c, "s0": s0}
+    return (np.concatenate([fine, coarse]), np.vstack([sites_f, sites_c]), zone, max(h_f, h_c), info)
 
 
 def write_data_file(plan: Plan, path) -> None:

@@ -250,7 +250,8 @@ def run_deposit(plan: Plan, mu_deg: float, expand_restart: Path, rundir: Path, b
     run_phase(f"deposition trial at {mu_deg:.3f} deg", DECK_DEPOSIT, rundir, deposit_variables(plan, mu_deg),
               binary, ranks, log, extra_files={"expand.restart": expand_restart})
     atoms, _ = measure.read_dump(rundir / "deposit.dump")
-    por = measure.porosities(atoms, plan.chamber_radius_m, plan.d50_m, float(s["core_margin_d50"]))
+    por = measure.porosities(atoms, plan.measure_radius_m, plan.d50_m, float(s["core_margin_d50"]),
+                              plan.chamber_radius_m)
     text = (rundir / "log.liggghts").read_text(errors="replace")
     m = re.search(r"DEPOSITION_DONE t ([-+0-9.eE]+) ratio ([-+0-9.eE]+)", text)
     res = {
@@ -440,7 +441,8 @@ def measure_bed(plan: Plan, eq_dir: Path) -> dict:
     s = plan.settings
     atoms, _ = measure.read_dump(eq_dir / "bed.dump")
     local, _ = measure.read_dump(eq_dir / "contacts.dump")
-    por = measure.porosities(atoms, plan.chamber_radius_m, plan.d50_m, float(s["core_margin_d50"]))
+    por = measure.porosities(atoms, plan.measure_radius_m, plan.d50_m, float(s["core_margin_d50"]),
+                              plan.chamber_radius_m)
     cr = por["core_region"]
     rho_xy = np.hypot(atoms["x"], atoms["y"])
     core = (rho_xy < cr["radius_m"]) & (atoms["z"] > cr["z_min_m"]) & (atoms["z"] < cr["z_max_m"])
@@ -506,8 +508,41 @@ def structure_report(plan: Plan, bed: dict) -> dict:
     }
 
 
+def zone_masks(plan: Plan, atoms: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(fine, coarse) grains of the bed. The data file numbers the fine zone's
+    grains first (ids 1..n_fine) and ids survive every restart; a uniform bed is
+    all fine."""
+    ids = atoms["id"]
+    if plan.refinement is None:
+        return np.ones(ids.size, bool), np.zeros(ids.size, bool)
+    fine = ids <= int(np.sum(plan.zone == 0))
+    return fine, ~fine
+
+
+def refinement_report(plan: Plan, atoms: dict) -> dict:
+    """Where the coarse and fine grains of a refined bed ended up (empty when uniform)."""
+    if plan.refinement is None:
+        return {}
+    fine, coarse = zone_masks(plan, atoms)
+    rho = np.hypot(atoms["x"], atoms["y"])
+    r_f = float(plan.refinement["radius_m"])
+    pc = plan.refinement["coarse_psd"]
+    return plan.refinement_summary() | {
+        "fine_lattice_m": float(plan.refinement["fine_lattice_m"]),
+        "coarse_lattice_m": float(plan.refinement["coarse_lattice_m"]),
+        # the interface after deposition: how far the zones mixed
+        "fine_max_radial_m": float(rho[fine].max()),
+        "coarse_min_radial_m": float(rho[coarse].min()) if coarse.any() else None,
+        "coarse_inside_refinement_radius": int(np.sum(coarse & (rho < r_f))),
+        "coarse_psd_ks_distance": psdmod.ks_distance(pc, 2 * atoms["radius"][coarse], by="mass") if coarse.any()
+        else None,
+        "porosity_measured_in": "the fine zone (radius refinement_radius_m - core margin)",
+    }
+
+
 def psd_report(plan: Plan, diam: np.ndarray, atoms: dict) -> dict:
-    """The achieved grading against the target."""
+    """The achieved grading against the target (the fine zone's, when refined)."""
+    diam = diam[zone_masks(plan, atoms)[0]]
     d = np.sort(diam)
     return {
         "psd_scale_factor": float(plan.settings["psd_scale_factor"]),
@@ -616,13 +651,14 @@ def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_p
 
     bed = measure_bed(plan, eq_dir)
     hand_on(eq_dir, out)
-    psd_figure(plan, bed["diam"], out / "psd.png")
+    psd_figure(plan, bed["diam"][zone_masks(plan, bed["atoms"])[0]], out / "psd.png")
     wall = time.time() - t0
     report = ({"scale": plan.scale, "particles": int(bed["atoms"]["id"].size), "seed": int(plan.settings["seed"])}
               | structure_report(plan, bed)
               | psd_report(plan, bed["diam"], bed["atoms"])
               | study_interface_report(plan, bed["por"]["surface_z_m"])
               | history_report(plan, best, trials, bed)
+              | refinement_report(plan, bed["atoms"])
               | cost_report(run_cost(work), wall, ranks)
               | {"fingerprint": fingerprint(cfg)})
     liggghts.atomic_write_text(out / "sample_report.json", json.dumps(report, indent=1) + "\n")

@@ -55,6 +55,22 @@ properties:
           Chamber height (bottom z = 0 to the lid). null = the larger of the generation height
           and 1.15 x the expected bed height + headroom_m (the surface ends up higher than expected,
           the bed being looser near the wall).
+      refinement_radius_m:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
+        description: >-
+          Local particle refinement (McDowell, Falagush & Yu 2012): grains within this radius of the
+          chamber axis keep the PSD x psd_scale_factor, those beyond it are coarse_factor times larger.
+          The chamber and solid volume stay the uniform bed's (from particles); the bed's porosity is
+          measured and tuned in the fine zone. null = a uniform bed. Allowed: two lattice cells of
+          each zone across (the error gives the range for the chamber and grading).
+      coarse_factor:
+        type: number
+        minimum: 1
+        maximum: 10
+        default: 2
+        description: Size factor of the coarse zone's grains over the fine zone's (used only with refinement_radius_m).
       bed_height_to_diameter:
         type: number
         exclusiveMinimum: 0.1
