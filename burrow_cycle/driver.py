@@ -242,9 +242,9 @@ def plan(cfg: dict, case: str, *, results: str | Path | None = None, sample_dir:
 
     # the inertial number of each phase (burrow/inertial.py's rule; p at the deepest tip depth)
     porosity = float(report.get("porosity_core", report.get("porosity_target")))
-    rho_bed = stages.bed_density(cfg, report)
-    rho = rho_bed * float(cfg["study"]["mass_scaling"])
-    g = float(report.get("gravity_m_s2", 9.81))
+    rho_bed = float(cfg["contact"]["density_kg_m3"])
+    rho = stages.study_density(cfg)
+    g = stages.study_gravity(cfg, report) * float(cfg["study"]["mass_scaling"])
     surface = float(meta["surface_z_m"])
     inertia = {}
     for name, speed, radial in (("shell_opens", cyc["shell_rate_m_s"], True),

@@ -66,7 +66,7 @@ def check_inertial_number(cfg: dict) -> None:
         d50 = psdmod.d50(psdmod.scaled(float(s["psd_scale_factor"]), s["truncate_below_mm"])) * 1e-3
     except (ValueError, FileNotFoundError):
         return          # the sample's own check names the bad PSD setting
-    rho_bed = float(cfg["contact"]["density_kg_m3"]) * float(s["density_scaling"])
+    rho_bed = float(cfg["contact"]["density_kg_m3"])  # the study's material (stages.study_density)
     diameter = min(_foot_diameter_mm(c) for c in cfg["cases"].values()) * 1e-3
     limit = float(cfg["study"]["max_inertial_number"])
     for stage, depth in stage_tip_depths(cfg).items():

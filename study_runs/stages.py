@@ -63,11 +63,28 @@ def bed_density(cfg: dict, report: dict) -> float:
     return float(cfg["contact"]["density_kg_m3"]) * float(report.get("density_scaling", 1.0))
 
 
+def study_density(cfg: dict) -> float:
+    """The particle density of every study stage: the material's
+    (contact.density_kg_m3) x study.mass_scaling. A bed prepared with
+    sample.density_scaling (a device of the preparation only, issue 11 lever 5)
+    hands on its packing, not its density."""
+    return float(cfg["contact"]["density_kg_m3"]) * float(cfg["study"]["mass_scaling"])
+
+
+def study_gravity(cfg: dict, report: dict) -> float:
+    """Gravity in the study decks: physical g / study.mass_scaling, so the weights
+    stay physical."""
+    g = report.get("gravity_physical_m_s2")
+    if g is None:  # an older report: the deck's gravity x the bed's scaling
+        g = float(report.get("gravity_m_s2", 9.81)) * float(report.get("density_scaling", 1.0))
+    return float(g) / float(cfg["study"]["mass_scaling"])
+
+
 def timestep(cfg: dict, report: dict) -> float:
     """The contact law's timestep rule (burrow.contact.timestep) at the study's
-    density: the bed's density x study.mass_scaling."""
+    density (:func:`study_density`)."""
     c = cfg["contact"]
-    rho = bed_density(cfg, report) * float(cfg["study"]["mass_scaling"])
+    rho = study_density(cfg)
     return contact.timestep(c["timestep_fraction"], float(report["r_min_m"]), rho,
                             float(c["effective_modulus_Pa"]), contact.kratio_of(c))
 
@@ -183,12 +200,11 @@ def _bed(cfg: dict, stage: str, report: dict, sample_dir: Path, rundir: Path, pr
 
 def common_variables(cfg: dict, report: dict, dt: float, t_out: float) -> dict:
     """The -var values every study deck takes: the contact law, the chamber, the outputs."""
-    mass_scale = float(cfg["study"]["mass_scaling"])
     out = cfg["output"]
     return {
-        "dt": dt, "gravity": float(report.get("gravity_m_s2", 9.81)) / mass_scale,
+        "dt": dt, "gravity": study_gravity(cfg, report),
         # particle density of the study (0 = as in the restart): applied once, from the bed
-        "rho_study": bed_density(cfg, report) * mass_scale if mass_scale != 1 else 0,
+        "rho_study": study_density(cfg) if study_density(cfg) != bed_density(cfg, report) else 0,
         **contact.deck_variables(cfg["contact"], rolling=rolling_model(report)),
         "skin": float(report.get("skin_m", report["r_max_m"])),
         "chamber_radius": float(report["chamber_radius_m"]),
@@ -266,7 +282,7 @@ def _stage_meta(b: _Bed, stage: str, dt: float, dt0: float, n_out: int, dur: flo
     cfg, report = b.cfg, b.report
     pen, upl, opn = cfg["penetration"], cfg["uplift"], cfg["opening"]
     mass_scale = float(cfg["study"]["mass_scaling"])
-    rho_eff = bed_density(cfg, report) * mass_scale
+    rho_eff = study_density(cfg)
     meta = dict(mass_scaling=mass_scale, density_kg_m3=rho_eff,
                 inertial_pressure_Pa=rho_eff * max(float(pen["speed_m_s"]), float(upl["speed_m_s"]),
                                                    float(opn["rate_m_s"])) ** 2,
@@ -277,8 +293,8 @@ def _stage_meta(b: _Bed, stage: str, dt: float, dt0: float, n_out: int, dur: flo
         meta["inertial_number"] = inertial.stage_inertial_number(
             cfg, stage, d50_m=float(report["d50_m"]),
             porosity=float(report.get("porosity_core", report.get("porosity_target"))),
-            rho_bed_kg_m3=bed_density(cfg, report), diameter_m=b.w3, tip_depth_m=deepest,
-            gravity_m_s2=float(report.get("gravity_m_s2", 9.81)))
+            rho_bed_kg_m3=float(cfg["contact"]["density_kg_m3"]), diameter_m=b.w3, tip_depth_m=deepest,
+            gravity_m_s2=study_gravity(cfg, report) * mass_scale)
         meta["inertial_number_rule"] = "(v/D) D50 sqrt(rho s / p), p geostatic at the deepest tip depth"
     return meta
 
