@@ -189,6 +189,22 @@ def read_thermo(log: str | os.PathLike) -> list[dict]:
     return rows
 
 
+_LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+
+
+def loop_runs(log: str | os.PathLike) -> list[tuple[float, int, int, int]]:
+    """(seconds, MPI ranks, timesteps, atoms) of every ``run`` of one LIGGGHTS log,
+    from its ``Loop time of ...`` lines."""
+    return [(float(m.group(1)), int(m.group(2)), int(m.group(3)), int(m.group(4)))
+            for m in _LOOP_RE.finditer(Path(log).read_text(errors="replace"))]
+
+
+def loop_stats(log: str | os.PathLike) -> tuple[float, int, float]:
+    """(seconds in run loops, timesteps, particle-steps) of one LIGGGHTS log."""
+    runs = loop_runs(log)
+    return (sum(r[0] for r in runs), sum(r[2] for r in runs), float(sum(r[2] * r[3] for r in runs)))
+
+
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     """Write a file so that a crash never leaves a partial one under its name."""
     path = Path(path)

@@ -8,6 +8,7 @@ from burrow import snakejob
 from postprocess import cycle as pp_cycle
 from postprocess import figures, layout
 from postprocess import sweep as pp_sweep
+from postprocess import timing as pp_timing
 from postprocess.summary import build_summary, write_summary
 from postprocess.vtk import export_stage
 
@@ -29,6 +30,14 @@ def summary(input, output, params, **_):
     table = build_summary(paths, params.settings, reports)
     print(table.to_string(index=False))
     write_summary(table, output[0])
+
+
+def timing(input, output, **_):
+    """timing.csv: the cost of the bed and of every study stage (postprocess/timing.py)."""
+    rows = pp_timing.build(input.sample, list(input.reports))
+    pp_timing.write(rows, output[0])
+    for r in rows:
+        print(r)
 
 
 def vtk_stage(input, output, **_):

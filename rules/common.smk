@@ -48,6 +48,7 @@ PP_LABELS = {c: str((CFG["cases"][c] or {}).get("label", c)) for c in PP_CASES}
 # Figures 4-7 and the VTK files; `report` and `bench_pipeline` wait on it too
 ALL_TARGETS = [
     f"{RESULTS}/summary.csv",
+    f"{RESULTS}/timing.csv",
     f"{RESULTS}/figures/fig4_tip_resistance.png",
     f"{RESULTS}/figures/fig5_opening_uplift.png",
     f"{RESULTS}/figures/fig6_displacement_field.png",

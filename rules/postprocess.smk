@@ -21,6 +21,20 @@ rule summary:
         "../postprocess/jobs.py"
 
 
+rule timing:
+    conda:
+        "../envs/burrow.yaml"
+    input:
+        sample=f"{RESULTS}/sample/sample_report.json",
+        reports=[f"{RESULTS}/{c}/{s}/stage_report.json" for c in PP_CASES for s in pp_layout.STAGES],
+    output:
+        f"{RESULTS}/timing.csv",
+    log:
+        f"{RESULTS}/logs/timing.log",
+    script:
+        "../postprocess/jobs.py"
+
+
 rule vtk_stage:
     conda:
         "../envs/burrow.yaml"

@@ -58,7 +58,6 @@ DECK_EXPAND = DECKS / "in.sample_expand.liggghts"
 DECK_DEPOSIT = DECKS / "in.sample_deposit.liggghts"
 DECK_EQUILIBRATE = DECKS / "in.sample_equilibrate.liggghts"
 
-_LOOP_RE = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 
 
 class Logger:
@@ -71,17 +70,6 @@ class Logger:
         if self.fh:
             self.fh.write(line + "\n")
             self.fh.flush()
-
-
-def _loop_stats(log: Path) -> tuple[float, int, float]:
-    """(seconds in run loops, timesteps, particle-steps) of one LIGGGHTS log."""
-    secs = steps = 0
-    psteps = 0.0
-    for m in _LOOP_RE.finditer(log.read_text(errors="replace")):
-        secs += float(m.group(1))
-        steps += int(m.group(3))
-        psteps += int(m.group(3)) * int(m.group(4))
-    return secs, steps, psteps
 
 
 def _common_vars(plan: Plan) -> dict:
@@ -466,7 +454,7 @@ def run_cost(work: Path) -> dict:
     (the interrupted attempts' logs included: that work was done)."""
     secs = steps = psteps = 0.0
     for lg in sorted(work.rglob("log*.liggghts")):
-        a, b, c = _loop_stats(lg)
+        a, b, c = liggghts.loop_stats(lg)
         secs += a
         steps += b
         psteps += c

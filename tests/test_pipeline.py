@@ -24,7 +24,7 @@ from conftest import ENGINE, SNAKEMAKE, snakemake
 # every target, and the rules it must plan in an empty results root
 TARGETS = {
     "all": {"mesh_penetrators", "prepare_sample", "penetration", "burial", "opening", "uplift", "summary", "fig4",
-            "fig5", "fig6", "fig7", "vtk_stage"},
+            "fig5", "fig6", "fig7", "vtk_stage", "timing"},
     "engine": {"engine"},
     "meshes": {"mesh_penetrators"},
     "sample": {"prepare_sample"},

@@ -325,3 +325,50 @@ def test_vtk_export_reads_back(study, tmp_path):
     mm = meshio.read(out / "shell_end.vtu")
     assert mm.cells_dict["triangle"].shape == (8, 3)
     assert not out.with_name("opening.part").exists()
+
+
+# ---------------------------------------------------------------- timing.csv (issue 11)
+def _fake_stage(folder, case, stage, wall, runs):
+    """A stage folder as stages.run leaves it: stage_report.json and one log per attempt."""
+    import json as _json
+
+    folder.mkdir(parents=True)
+    attempts = []
+    for part, lines in enumerate(runs):
+        text = "\n".join(f"Loop time of {t} on {p} procs for {n} steps with {a} atoms" for t, p, n, a in lines)
+        (folder / f"log.{part}.liggghts").write_text("header\n" + text + "\nfooter\n")
+        attempts.append({"part": part})
+    (folder / "stage_report.json").write_text(_json.dumps({"case": case, "stage": stage, "wall_s_total": wall,
+                                                           "attempts": attempts}))
+    return folder / "stage_report.json"
+
+
+def test_timing_table_sums_every_attempt_and_the_bed(tmp_path):
+    import csv as _csv
+    import json as _json
+
+    from postprocess import timing
+
+    sample = tmp_path / "sample_report.json"
+    sample.write_text(_json.dumps({"particles": 100, "timesteps_total": 1000, "particle_steps": 1e5,
+                                   "liggghts_loop_time_s": 2.0, "wall_time_s": 3.0, "mpi_ranks": 1,
+                                   "deposition_trials": [{}, {}]}))
+    # penetration interrupted once: two attempts, the first with a "run 0" set-up
+    pen = _fake_stage(tmp_path / "case1" / "penetration", "case1", "penetration", 12.0,
+                      [[(1e-6, 2, 0, 100), (4.0, 2, 400, 100)], [(6.0, 2, 600, 100)]])
+    opn = _fake_stage(tmp_path / "case1" / "opening", "case1", "opening", 5.0, [[(4.0, 1, 200, 50)]])
+    rows = timing.build(sample, [pen, opn])
+    by = {(r["case"], r["stage"]): r for r in rows}
+    p = by["case1", "penetration"]
+    assert (p["timesteps"], p["particle_steps"], p["attempts"], p["mpi_ranks"]) == (1000, 1e5, 2, 2)
+    assert p["loop_s"] == pytest.approx(10.0 + 1e-6) and p["wall_s"] == 12.0
+    assert p["particle_steps_per_s"] == pytest.approx(1e4, rel=1e-6)
+    assert by["all", "sample"]["attempts"] == 2 and by["all", "sample"]["particle_steps_per_s"] == 5e4
+    total = by["all", "total"]
+    assert total["particle_steps"] == 1e5 + 1e5 + 200 * 50
+    assert total["wall_s"] == 3.0 + 12.0 + 5.0
+    out = tmp_path / "timing.csv"
+    timing.write(rows, out)
+    with open(out) as f:
+        read = list(_csv.DictReader(f))
+    assert tuple(read[0]) == timing.COLUMNS and len(read) == 4 and not (tmp_path / "timing.csv.part").exists()

@@ -1,0 +1,71 @@
+"""timing.csv: what each stage of the study cost (issue 11), the bed included.
+
+One row per (case, stage) and one for the bed: the wall time of the stage's
+jobs (every attempt, resumed ones included), the LIGGGHTS loop time, timesteps,
+particles, particle-steps, particle-steps per second of loop time and MPI ranks,
+read from the stage's own LIGGGHTS logs and reports; then a ``total`` row. The
+total wall time is the SUM over stages, i.e. the serial cost: stages that ran
+side by side (two cases on two cores) took less elapsed time than that.
+"""
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+from burrow import liggghts
+
+COLUMNS = ("case", "stage", "particles", "timesteps", "particle_steps", "loop_s", "wall_s", "attempts",
+           "mpi_ranks", "particle_steps_per_s")
+
+
+def _per_s(psteps: float, secs: float) -> float | None:
+    return psteps / secs if secs > 0 else None
+
+
+def stage_row(report_path: str | Path) -> dict:
+    """The cost of one study stage from its stage_report.json and the logs beside it."""
+    path = Path(report_path)
+    rep = json.loads(path.read_text())
+    runs = [r for lg in sorted(path.parent.glob("log.*.liggghts")) for r in liggghts.loop_runs(lg)]
+    runs = [r for r in runs if r[2] > 0]  # "run 0" set-ups cost nothing worth a row
+    secs = sum(r[0] for r in runs)
+    steps = sum(r[2] for r in runs)
+    psteps = float(sum(r[2] * r[3] for r in runs))
+    return {"case": rep["case"], "stage": rep["stage"], "particles": max((r[3] for r in runs), default=0),
+            "timesteps": steps, "particle_steps": psteps, "loop_s": secs, "wall_s": float(rep["wall_s_total"]),
+            "attempts": len(rep.get("attempts", [])), "mpi_ranks": max((r[1] for r in runs), default=1),
+            "particle_steps_per_s": _per_s(psteps, secs)}
+
+
+def bed_row(sample_report_path: str | Path) -> dict:
+    """The cost of the bed from sample_report.json."""
+    rep = json.loads(Path(sample_report_path).read_text())
+    return {"case": "all", "stage": "sample", "particles": int(rep["particles"]),
+            "timesteps": int(rep["timesteps_total"]), "particle_steps": float(rep["particle_steps"]),
+            "loop_s": float(rep["liggghts_loop_time_s"]), "wall_s": float(rep["wall_time_s"]),
+            "attempts": len(rep.get("deposition_trials", [])), "mpi_ranks": int(rep.get("mpi_ranks", 1)),
+            "particle_steps_per_s": _per_s(float(rep["particle_steps"]), float(rep["liggghts_loop_time_s"]))}
+
+
+def build(sample_report: str | Path, stage_reports: list[str | Path]) -> list[dict]:
+    rows = [bed_row(sample_report)] + [stage_row(p) for p in stage_reports]
+    total = {"case": "all", "stage": "total", "particles": "",
+             "timesteps": sum(r["timesteps"] for r in rows),
+             "particle_steps": sum(r["particle_steps"] for r in rows),
+             "loop_s": sum(r["loop_s"] for r in rows), "wall_s": sum(r["wall_s"] for r in rows),
+             "attempts": sum(r["attempts"] for r in rows), "mpi_ranks": "", "particle_steps_per_s": None}
+    total["particle_steps_per_s"] = _per_s(total["particle_steps"], total["loop_s"])
+    return rows + [total]
+
+
+def write(rows: list[dict], path: str | Path) -> None:
+    """timing.csv, written whole (.part, then renamed)."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".part")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    tmp.replace(path)
