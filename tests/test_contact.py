@@ -66,15 +66,20 @@ def test_timestep_honours_mass_scaling():
 
 
 def test_stages_share_the_rule():
-    """sample preparation and the study runs call the same function on their own density."""
+    """sample preparation and the study runs call the same function on their own density:
+    the study's is the material's x study.mass_scaling, whatever the bed was prepared at."""
     from study_runs import stages
 
     cfg = {"contact": {"timestep_fraction": 0.2, "effective_modulus_Pa": E, "stiffness_ratio": 2.0,
-                       "stiffness_ratio_reading": "kn_over_ks"},
+                       "stiffness_ratio_reading": "kn_over_ks", "density_kg_m3": 2650.0},
            "study": {"mass_scaling": 4.0}}
-    report = {"r_min_m": 0.001, "r_max_m": 0.003, "density_kg_m3": 2650.0}
-    assert stages.timestep(cfg, report) == pytest.approx(contact.timestep(0.2, 0.001, 2650.0 * 4, E, 2.0),
-                                                         rel=1e-15)
+    expected = contact.timestep(0.2, 0.001, 2650.0 * 4, E, 2.0)
+    for bed_scaling in (1.0, 10.0):
+        report = {"r_min_m": 0.001, "r_max_m": 0.003, "density_kg_m3": 2650.0 * bed_scaling,
+                  "density_scaling": bed_scaling, "gravity_m_s2": 9.81 / bed_scaling}
+        assert stages.timestep(cfg, report) == pytest.approx(expected, rel=1e-15)
+        # gravity in the study decks keeps the weights physical at the study's density
+        assert stages.study_gravity(cfg, report) == pytest.approx(9.81 / 4.0, rel=1e-15)
 
 
 def test_rolling_model_setting():
