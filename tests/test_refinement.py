@@ -149,10 +149,13 @@ def test_small_refined_bed_deposits_with_its_zones_apart(engine, tmp_path):
     fine = atoms["id"] <= rep["fine_particles"]
     # the ids carry the zones: the radii of the fine ids are the fine draw's
     assert 2 * atoms["radius"][fine].max() == pytest.approx(p.diameters_m[p.zone == 0].max(), rel=1e-6)
-    # deposition mixes the interface by no more than about one coarse grain
+    # deposition mixes the interface (fines sift into the coarse skeleton's voids) over
+    # about one coarse grain: 99 % of each zone stays within it (measured at the paper's
+    # grains, 0.15 m chamber, R_f 0.04 m, x3: 99.9 % of the fines, 100 % of the coarse)
     rho = np.hypot(atoms["x"], atoms["y"])
     d_c = 2 * atoms["radius"][~fine].max()
-    assert rho[fine].max() < 0.03 + d_c and rho[~fine].min() > 0.03 - d_c
+    assert np.mean(rho[fine] < 0.03 + d_c) >= 0.99 and np.mean(rho[~fine] > 0.03 - d_c) >= 0.99
+    assert rep["coarse_inside_refinement_radius"] == int(np.sum(~fine & (rho < 0.03)))
     # the core porosity is the fine zone's, the bulk the chamber's, both physical
     assert rep["core_radius_m"] < 0.03
     assert 0.3 < rep["porosity_core"] < 0.6 and 0.3 < rep["porosity_bulk"] < 0.6
