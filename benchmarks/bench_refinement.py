@@ -54,7 +54,7 @@ def smoothed(x: np.ndarray, y: np.ndarray, grid: np.ndarray, window_m: float) ->
 def loop_cost(rundir: Path) -> tuple[float, float]:
     """(loop seconds, particle-steps) over every LIGGGHTS log of a folder."""
     secs = psteps = 0.0
-    for lg in rundir.rglob("log*.liggghts"):
+    for lg in rundir.glob("log.*.liggghts"):  # one copy per attempt (log.liggghts is the last one again)
         for t, n, a in LOOP.findall(lg.read_text(errors="replace")):
             secs += float(t)
             psteps += float(n) * float(a)

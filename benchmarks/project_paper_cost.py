@@ -1,0 +1,122 @@
+"""What the paper-scale study would cost on this machine: a projection from measured rates.
+
+Nothing here is a measured time of the paper-scale study. The inputs are measured:
+
+* the two beds and Set 1 runs of ``benchmarks/bench_refinement.py`` (its work
+  folder): the same grains (the paper's PSD x 25), the same penetrator meshes, two
+  particle counts (uniform and refined bed). Their penetration loop times give a
+  per-step cost model t_step = a N + c (a per particle, c the mesh and fixed
+  cost of that mesh), and their beds a cost per particle-step of the preparation;
+* the quick study's timing (``results/quick/timing.csv``, or its stage reports):
+  the per-step cost of burial, opening and uplift relative to penetration, used
+  as an upper bound for those stages (at the quick scale the mesh dominates, so
+  the ratio overstates them at a larger particle count; the lower bound takes
+  them at the penetration's per-step cost).
+
+The projection then takes the paper scale's own plan (its particle count,
+timestep and stage durations, ``--set`` overrides included) and prints, per
+stage, the timesteps, the projected serial time and the total, serial, and
+with the two cases side by side on two cores.
+
+    python benchmarks/project_paper_cost.py [--work results/bench/refinement] [--set KEY=VALUE ...]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import warnings
+from pathlib import Path
+
+from burrow import REPO, liggghts
+from burrow import config as burrow_config
+from sample_prep import plan as sample_plan
+
+STUDY = ("penetration", "burial", "opening", "uplift")
+
+
+def penetration_cost(work: Path, variant: str) -> tuple[int, float, int]:
+    """(particles, loop seconds, timesteps) of a bench variant's Set 1 run."""
+    runs = [r for lg in sorted((work / variant).glob("case*/penetration/log.*.liggghts"))
+            for r in liggghts.loop_runs(lg) if r[2] > 0]
+    if not runs:
+        sys.exit(f"no Set 1 run of the {variant} bed in {work}: run benchmarks/bench_refinement.py first")
+    return max(r[3] for r in runs), sum(r[0] for r in runs), sum(r[2] for r in runs)
+
+
+def bed_cost(work: Path, variant: str) -> dict:
+    return json.loads((work / variant / "sample" / "sample_report.json").read_text())
+
+
+def stage_ratios(results: Path, case: str = "case1") -> dict:
+    """Per-step cost of each study stage over the penetration's, from a run's stage folders."""
+    per_step = {}
+    for stage in STUDY:
+        runs = [r for lg in sorted((results / case / stage).glob("log.*.liggghts"))
+                for r in liggghts.loop_runs(lg) if r[2] > 0]
+        if runs:
+            per_step[stage] = sum(r[0] for r in runs) / sum(r[2] for r in runs)
+    if "penetration" not in per_step:
+        return {}
+    return {s: v / per_step["penetration"] for s, v in per_step.items()}
+
+
+def stage_durations(cfg: dict) -> dict:
+    return {"penetration": float(cfg["penetration"]["duration_s"]),
+            "burial": float(cfg["burial"]["settle_s"]) + float(cfg["burial"]["relax_s"]),
+            "opening": float(cfg["opening"]["duration_s"]),
+            "uplift": float(cfg["uplift"]["duration_s"])}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--work", default=str(REPO / "results" / "bench" / "refinement"))
+    ap.add_argument("--quick", default=str(REPO / "results" / "quick"), help="a quick study's results folder")
+    ap.add_argument("--set", default="", help='paper-scale overrides, e.g. "sample.refinement_radius_m=null"')
+    args = ap.parse_args(argv)
+    work = Path(args.work)
+    n_u, t_u, s_u = penetration_cost(work, "uniform")
+    n_r, t_r, s_r = penetration_cost(work, "refined")
+    step_u, step_r = t_u / s_u, t_r / s_r
+    a = (step_u - step_r) / (n_u - n_r)     # per particle per step
+    c = step_r - a * n_r                    # the mesh's (and fixed) cost per step
+    beds = [bed_cost(work, v) for v in ("uniform", "refined")]
+    bed_rate = sum(b["particle_steps"] for b in beds) / sum(b["liggghts_loop_time_s"] for b in beds)
+    bed_steps = max(b["timesteps_total"] for b in beds)
+    ratios = stage_ratios(Path(args.quick))
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sample_plan.ChamberWarning)
+        cfg = burrow_config.load(overrides={"scale": "paper", **({"set": args.set} if args.set else {})})
+        p = sample_plan.make_plan(cfg)
+    dt = p.timestep_s * (float(cfg["study"]["mass_scaling"]) ** 0.5)
+    n = p.n
+    print(f"# Paper-scale study: a PROJECTION from measured rates (not a measured time)\n")
+    print(f"Measured (bench work folder {work}): Set 1 per step {1e3 * step_u:.2f} ms with {n_u} grains, "
+          f"{1e3 * step_r:.2f} ms with {n_r} grains, same meshes: a = {1e6 * a:.3f} us per grain-step, "
+          f"mesh and fixed cost c = {1e3 * c:.2f} ms per step. Bed preparation {bed_rate:.3g} particle-steps/s "
+          f"over {bed_steps} timesteps. Quick stage / penetration per-step ratios: "
+          + ", ".join(f"{k} {v:.2f}" for k, v in ratios.items()) + "\n")
+    print(f"Paper scale {args.set or '(defaults)'}: {n} grains, timestep {dt:.4g} s\n")
+    print("| stage | timesteps | projected time, low (h) | projected time, high (h) |")
+    print("|---|---|---|---|")
+    # the bed: the bench beds' timesteps (same grains, timestep and physical times), the paper's count
+    bed_h = bed_steps * n / bed_rate / 3600
+    print(f"| bed (serial) | {bed_steps} | {bed_h:.2f} | {bed_h:.2f} |")
+    lo = hi = 0.0
+    for stage, dur in stage_durations(cfg).items():
+        steps = round(dur / dt)
+        t_lo = steps * (a * n + c) / 3600
+        t_hi = t_lo * max(1.0, ratios.get(stage, 1.0))
+        lo, hi = lo + t_lo, hi + t_hi
+        print(f"| {stage} (one case) | {steps} | {t_lo:.2f} | {t_hi:.2f} |")
+    print(f"| whole study, serial (bed + 2 cases) | | {bed_h + 2 * lo:.2f} | {bed_h + 2 * hi:.2f} |")
+    print(f"| whole study, 2 cores (bed serial, then the two cases side by side) | | "
+          f"{bed_h + lo:.2f} | {bed_h + hi:.2f} |")
+    print("\nlow: burial, opening and uplift at Set 1's per-step cost; high: at the quick scale's ratio to it. "
+          "The bed is taken serial (the speed-up of 2 ranks was not measured here).")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
