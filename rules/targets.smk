@@ -2,8 +2,9 @@
 # Snakefile from ALL_TARGETS, rules/common.smk), paper; the stage targets live in the stage rule files
 # (engine, meshes, sample, calibrate, discrepancy, bench, report).
 
-# The whole study at the paper's scale (343,125 particles: days of CPU time,
-# see README). Every rule takes its settings from the scale-resolved CFG, so
+# The whole study at the paper's scale (the refined bed, 45,273 grains: about a day
+# on 2 cores as projected in docs/paper/cost.md; the uniform 343,125-grain bed about a
+# week). Every rule takes its settings from the scale-resolved CFG, so
 # the paper scale is run as the same pipeline with scale=paper.
 rule paper:
     conda:
