@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import re
 import sys
 import time
 import warnings
@@ -38,12 +37,10 @@ import yaml
 from burrow import REPO
 from burrow import config as burrow_config
 from meshes import build as mesh_build
+from postprocess import timing
 from sample_prep import plan as sample_plan
 from sample_prep.prepare import prepare
 from study_runs import stages
-
-LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", re.M)
-
 
 def smoothed(x: np.ndarray, y: np.ndarray, grid: np.ndarray, window_m: float) -> np.ndarray:
     """Moving average of y over a window of x, on a given grid."""
@@ -52,13 +49,9 @@ def smoothed(x: np.ndarray, y: np.ndarray, grid: np.ndarray, window_m: float) ->
 
 
 def loop_cost(rundir: Path) -> tuple[float, float]:
-    """(loop seconds, particle-steps) over every LIGGGHTS log of a folder."""
-    secs = psteps = 0.0
-    for lg in rundir.glob("log.*.liggghts"):  # one copy per attempt (log.liggghts is the last one again)
-        for t, n, a in LOOP.findall(lg.read_text(errors="replace")):
-            secs += float(t)
-            psteps += float(n) * float(a)
-    return secs, psteps
+    """(loop seconds, particle-steps) of a stage folder, every attempt."""
+    runs = timing.stage_runs(rundir)
+    return sum(r[0] for r in runs), float(sum(r[2] * r[3] for r in runs))
 
 
 def config_for(scale: str, sets: dict, refinement: dict | None, duration: float) -> dict:
@@ -80,7 +73,7 @@ def _stage(cfg: dict, stage: str, case: str, rundir: Path, ranks: int, results: 
     return stages.run(cfg, stage, case, rundir=rundir, ranks=ranks, log=results / f"{stage}.log", **kw)
 
 
-def run_variant(cfg: dict, name: str, case: str, duration: float, work: Path, opening: bool, ranks: int) -> dict:
+def run_variant(cfg: dict, name: str, case: str, work: Path, opening: bool, ranks: int) -> dict:
     results = work / name
     sample_dir, mesh_dir = results / "sample", results / "meshes"
     t0 = time.time()
@@ -151,7 +144,7 @@ def main(argv=None) -> int:
                 ("refined", {"refinement_radius_m": args.radius, "coarse_factor": args.coarse})]
     if args.only:
         variants = [v for v in variants if v[0] == args.only]
-    rows = [run_variant(config_for(args.scale, sets, ref, args.duration), name, args.case, args.duration, work,
+    rows = [run_variant(config_for(args.scale, sets, ref, args.duration), name, args.case, work,
                         args.opening, args.ranks) for name, ref in variants]
     if args.only:
         return 0

@@ -28,8 +28,9 @@ import sys
 import warnings
 from pathlib import Path
 
-from burrow import REPO, liggghts
+from burrow import REPO
 from burrow import config as burrow_config
+from postprocess import timing
 from sample_prep import plan as sample_plan
 
 STUDY = ("penetration", "burial", "opening", "uplift")
@@ -37,8 +38,7 @@ STUDY = ("penetration", "burial", "opening", "uplift")
 
 def penetration_cost(work: Path, variant: str) -> tuple[int, float, int]:
     """(particles, loop seconds, timesteps) of a bench variant's Set 1 run."""
-    runs = [r for lg in sorted((work / variant).glob("case*/penetration/log.*.liggghts"))
-            for r in liggghts.loop_runs(lg) if r[2] > 0]
+    runs = [r for d in sorted((work / variant).glob("case*/penetration")) for r in timing.stage_runs(d)]
     if not runs:
         sys.exit(f"no Set 1 run of the {variant} bed in {work}: run benchmarks/bench_refinement.py first")
     return max(r[3] for r in runs), sum(r[0] for r in runs), sum(r[2] for r in runs)
@@ -52,8 +52,7 @@ def stage_ratios(results: Path, case: str = "case1") -> dict:
     """Per-step cost of each study stage over the penetration's, from a run's stage folders."""
     per_step = {}
     for stage in STUDY:
-        runs = [r for lg in sorted((results / case / stage).glob("log.*.liggghts"))
-                for r in liggghts.loop_runs(lg) if r[2] > 0]
+        runs = timing.stage_runs(results / case / stage)
         if runs:
             per_step[stage] = sum(r[0] for r in runs) / sum(r[2] for r in runs)
     if "penetration" not in per_step:

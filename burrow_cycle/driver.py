@@ -244,7 +244,7 @@ def plan(cfg: dict, case: str, *, results: str | Path | None = None, sample_dir:
     porosity = float(report.get("porosity_core", report.get("porosity_target")))
     rho_bed = float(cfg["contact"]["density_kg_m3"])
     rho = stages.study_density(cfg)
-    g = stages.study_gravity(cfg, report) * float(cfg["study"]["mass_scaling"])
+    g = stages.physical_gravity(report)
     surface = float(meta["surface_z_m"])
     inertia = {}
     for name, speed, radial in (("shell_opens", cyc["shell_rate_m_s"], True),

@@ -23,12 +23,18 @@ def _per_s(psteps: float, secs: float) -> float | None:
     return psteps / secs if secs > 0 else None
 
 
+def stage_runs(rundir: str | Path) -> list[tuple[float, int, int, int]]:
+    """(seconds, ranks, timesteps, atoms) of every run of a stage folder, over its
+    attempts' logs (log.<part>.liggghts: stages.run keeps one per attempt, and
+    log.liggghts is the last of them again); "run 0" set-ups are left out."""
+    return [r for lg in sorted(Path(rundir).glob("log.*.liggghts")) for r in liggghts.loop_runs(lg) if r[2] > 0]
+
+
 def stage_row(report_path: str | Path) -> dict:
     """The cost of one study stage from its stage_report.json and the logs beside it."""
     path = Path(report_path)
     rep = json.loads(path.read_text())
-    runs = [r for lg in sorted(path.parent.glob("log.*.liggghts")) for r in liggghts.loop_runs(lg)]
-    runs = [r for r in runs if r[2] > 0]  # "run 0" set-ups cost nothing worth a row
+    runs = stage_runs(path.parent)
     secs = sum(r[0] for r in runs)
     steps = sum(r[2] for r in runs)
     psteps = float(sum(r[2] * r[3] for r in runs))

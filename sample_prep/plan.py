@@ -279,10 +279,7 @@ def _refinement_settings(s: dict) -> tuple[float, float] | None:
     """(radius, coarse factor) of a refined bed, or None for a uniform one."""
     if s.get("refinement_radius_m") is None:
         return None
-    c = float(s.get("coarse_factor", 2.0))
-    if not 1.0 <= c <= 10.0:
-        raise _err("coarse_factor", c, "range [1, 10]")
-    return float(s["refinement_radius_m"]), c
+    return float(s["refinement_radius_m"]), float(s["coarse_factor"])  # ranges: config/schema/sample.yaml
 
 
 def _check_refinement_radius(r_f: float, R: float, a_f: float, a_c: float) -> None:
@@ -331,8 +328,7 @@ def make_plan(cfg: dict) -> Plan:
         s0 = min(1.0, 0.95 * a / float(diam.max()))
         sites, _ = _place(rng, diam, geo["lattice_xy"], a, s0, 0.0, R)
     else:
-        diam, sites, zone, h_gen, refinement = _refined_bed(s, rng, diam, vs, geo, ref)
-        s0 = refinement.pop("s0")
+        diam, sites, zone, h_gen, s0, refinement = _refined_bed(s, rng, diam, vs, geo, ref)
     H = geo["H"]
     if h_gen > H:
         if s.get("chamber_height_m") is not None:
@@ -387,8 +383,8 @@ def _refined_bed(s: dict, rng: np.random.Generator, diam: np.ndarray, vs: float,
     sites_c, h_c = _place(rng, coarse, xy_c, a_c, s0, r_f, R)
     zone = np.concatenate([np.zeros(fine.size, np.int8), np.ones(coarse.size, np.int8)])
     info = {"radius_m": r_f, "coarse_factor": c, "coarse_psd": pc, "uniform_particles": int(diam.size),
-            "fine_lattice_m": a_f, "coarse_lattice_m": a_c, "s0": s0}
-    return (np.concatenate([fine, coarse]), np.vstack([sites_f, sites_c]), zone, max(h_f, h_c), info)
+            "fine_lattice_m": a_f, "coarse_lattice_m": a_c}
+    return (np.concatenate([fine, coarse]), np.vstack([sites_f, sites_c]), zone, max(h_f, h_c), s0, info)
 
 
 def write_data_file(plan: Plan, path) -> None:

@@ -71,13 +71,19 @@ def study_density(cfg: dict) -> float:
     return float(cfg["contact"]["density_kg_m3"]) * float(cfg["study"]["mass_scaling"])
 
 
+def physical_gravity(report: dict) -> float:
+    """The physical g of the bed (its report; an older one: the deck's gravity x the
+    bed's density scaling)."""
+    g = report.get("gravity_physical_m_s2")
+    if g is None:
+        g = float(report.get("gravity_m_s2", 9.81)) * float(report.get("density_scaling", 1.0))
+    return float(g)
+
+
 def study_gravity(cfg: dict, report: dict) -> float:
     """Gravity in the study decks: physical g / study.mass_scaling, so the weights
     stay physical."""
-    g = report.get("gravity_physical_m_s2")
-    if g is None:  # an older report: the deck's gravity x the bed's scaling
-        g = float(report.get("gravity_m_s2", 9.81)) * float(report.get("density_scaling", 1.0))
-    return float(g) / float(cfg["study"]["mass_scaling"])
+    return physical_gravity(report) / float(cfg["study"]["mass_scaling"])
 
 
 def timestep(cfg: dict, report: dict) -> float:
@@ -294,7 +300,7 @@ def _stage_meta(b: _Bed, stage: str, dt: float, dt0: float, n_out: int, dur: flo
             cfg, stage, d50_m=float(report["d50_m"]),
             porosity=float(report.get("porosity_core", report.get("porosity_target"))),
             rho_bed_kg_m3=float(cfg["contact"]["density_kg_m3"]), diameter_m=b.w3, tip_depth_m=deepest,
-            gravity_m_s2=study_gravity(cfg, report) * mass_scale)
+            gravity_m_s2=physical_gravity(report))
         meta["inertial_number_rule"] = "(v/D) D50 sqrt(rho s / p), p geostatic at the deepest tip depth"
     return meta
 
