@@ -198,6 +198,29 @@ scales:
   medium:
     sample:                          # 40,000 particles at the paper's PSD: D 0.19 m, bed 0.19 m
       particles: 40000
+  coarse:
+    # the largest scale whose sweep (issue 16) and cycle (issue 15) fit in about two hours
+    # here: quick's grains (PSD x 50, D50 11 mm, 2.2 grains across the shell) near the axis,
+    # x 2 beyond 5 cm, in a bed 0.2 m across and deep enough to bury the whole penetrator
+    # (tip 0.19 m down); density x 30, so I = 0.07 at the 1 cm/s opening: still dynamic.
+    # Not comparable with the paper's forces (the grains are twice the paper's).
+    study: {mass_scaling: 30, max_inertial_number: 1.0}
+    sample:
+      particles: 7700
+      psd_scale_factor: 50
+      bed_height_to_diameter: 1.25
+      refinement_radius_m: 0.05
+      coarse_factor: 2
+      density_scaling: 30
+      deposition_friction_deg: 7     # the quick bed's tuned value (lever 5: tuned on a smaller bed)
+    penetration: {duration_s: 1.8}   # tip 0.18 m down: the whole shell buried (top 8 mm below)
+    sweep: {burial_method: remove}   # one bed, no Set 1 per shape; push is the study's (cases 1, 2)
+    cycle:                           # 1 s per cycle: 2 cm/s, probe and pull 5 mm (3 cycles in budget)
+      foot_probe_dz_m: 0.005
+      shell_rate_m_s: 0.02
+      foot_speed_m_s: 0.02
+      foot_rate_m_s: 0.02
+      shell_speed_m_s: 0.02
   paper:
     sample:
       # local particle refinement (issue 11, lever 3): the paper's grains (PSD x 25) within

@@ -3,7 +3,7 @@
 properties:
   scale:
     type: string
-    enum: [quick, medium, paper]
+    enum: [quick, coarse, medium, paper]
     default: quick
     description: >-
       Named preset of the whole study. quick = a few thousand particles, for CI
