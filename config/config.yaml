@@ -201,14 +201,15 @@ scales:
   coarse:
     # the largest scale whose sweep (issue 16) and cycle (issue 15) fit in about two hours
     # here: quick's grains (PSD x 50, D50 11 mm, 2.2 grains across the shell) near the axis,
-    # x 2 beyond 5 cm, in a bed 0.2 m across and deep enough to bury the whole penetrator
-    # (tip 0.19 m down); density x 30, so I = 0.07 at the 1 cm/s opening: still dynamic.
+    # x 2 beyond 5 cm (3,119 grains), in a bed 0.2 m across and 0.3 m deep: the whole
+    # penetrator buried (tip 0.18 m down) with 4 coarse radii to spare above the floor;
+    # density x 30, so I = 0.07 at the 1 cm/s opening: still dynamic.
     # Not comparable with the paper's forces (the grains are twice the paper's).
     study: {mass_scaling: 30, max_inertial_number: 1.0}
     sample:
-      particles: 7700
+      particles: 9000
       psd_scale_factor: 50
-      bed_height_to_diameter: 1.25
+      bed_height_to_diameter: 1.5
       refinement_radius_m: 0.05
       coarse_factor: 2
       density_scaling: 30
