@@ -14,8 +14,8 @@ properties:
         maximum: 10000
         default: 1
         description: >-
-          Extra density scaling s of the study runs, on top of the bed's own (sample.density_scaling):
-          particle density x s and gravity / s (weights, hence every static force, unchanged), the
+          Density scaling s of the study runs: particle density = contact.density_kg_m3 x s (the bed's
+          own sample.density_scaling is a device of its preparation and is not handed on) and gravity / s (weights, hence every static force, unchanged), the
           prescribed speeds unchanged, so the timestep grows by sqrt(s). Valid while the runs stay
           quasi-static: the inertial pressure of the penetration, rho s v_p^2, must stay small
           against the tip resistance (stage_report.json records it). 1 = none (paper).
