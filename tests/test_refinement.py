@@ -166,3 +166,19 @@ def test_small_refined_bed_deposits_with_its_zones_apart(engine, tmp_path):
 def test_coarse_factor_outside_the_schema_is_a_configuration_error():
     with pytest.raises(ConfigError, match="sample.coarse_factor"):
         cfg_with(refinement_radius_m=0.045, coarse_factor=0.5)
+
+
+def test_coarse_scale_buries_the_whole_penetrator_above_the_floor_check():
+    """The coarse scale (sweep and cycle within about two hours): Set 1 ends with the
+    whole shell below the surface, and the planned bed leaves the floor check's 4
+    largest radii below the tip, so the stage plans accept it."""
+    cfg = config.load(overrides={"scale": "coarse"})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", planmod.ChamberWarning)
+        plan = planmod.make_plan(cfg)
+    pen = cfg["penetration"]
+    tip_depth = pen["speed_m_s"] * pen["duration_s"] - pen["start_height_m"]
+    for case in cfg["cases"].values():
+        assert tip_depth > (case["ls_mm"] + case["lc_mm"]) * 1e-3
+    assert plan.bed_height_expected_m - tip_depth >= 4 * plan.r_max
+    assert plan.refinement is not None and cfg["sweep"]["burial_method"] == "remove"
