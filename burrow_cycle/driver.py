@@ -191,7 +191,7 @@ def plan(cfg: dict, case: str, *, results: str | Path | None = None, sample_dir:
     report = json.loads((Path(sample_dir) if sample_dir else results / "sample").joinpath(
         "sample_report.json").read_text())
     dt, t_out = float(v["dt"]), float(v["t_out"])
-    r_min, r_max = float(report["r_min_m"]), float(report["r_max_m"])
+    r_min = float(report["r_min_m"])
     cyc = cfg["cycle"]
     a = amplitudes(cyc)
     n = int(cyc["cycles"])
@@ -203,22 +203,24 @@ def plan(cfg: dict, case: str, *, results: str | Path | None = None, sample_dir:
     floor, chamber_r = float(v["chamber_floor"]), float(v["chamber_radius"])
 
     z_tip_end = z_tip0 - n * a["foot_probe_dz_m"]
-    if z_tip_end - floor < 4 * r_max:
+    k, r_axis = G.CLEARANCE_RADII, G.axis_r_max(report)
+    if z_tip_end - floor < k * r_axis:
         raise ConfigError(
             f"invalid setting cycle.foot_probe_dz_m: {n} cycles of {a['foot_probe_dz_m']:g} m take the tip to "
             f"{z_tip_end - floor:.4g} m above the chamber floor (allowed: cycles x foot_probe_dz_m <= "
-            f"{max(0.0, z_tip0 - floor - 4 * r_max):.4g} m, 4 largest radii above the floor)")
+            f"{max(0.0, z_tip0 - floor - k * r_axis):.4g} m, {k} largest radii near the axis above the floor)")
+    reach = G.wall_reach(report, chamber_r)
     open_net = (n - 1) * (a["shell_open_dr_m"] - a["shell_close_dr_m"]) + a["shell_open_dr_m"]
-    if r_shell_max + open_net > chamber_r - 4 * r_max:
+    if r_shell_max + open_net > reach:
         raise ConfigError(
             f"invalid setting cycle.shell_open_dr_m: the opened shell would reach {r_shell_max + open_net:.4g} m "
-            f"from the axis, within 4 largest radii of the chamber wall at {chamber_r:.4g} m "
-            f"(allowed: net opening <= {chamber_r - 4 * r_max - r_shell_max:.4g} m)")
+            f"from the axis, within {k} largest grain radii of the chamber wall at {chamber_r:.4g} m "
+            f"(allowed: net opening <= {reach - r_shell_max:.4g} m)")
     foot_net = (n - 1) * (a["foot_dilate_dr_m"] - a["foot_contract_dr_m"]) + a["foot_dilate_dr_m"]
-    if 0.5 * w3 + foot_net > chamber_r - 4 * r_max:
+    if 0.5 * w3 + foot_net > reach:
         raise ConfigError(
             f"invalid setting cycle.foot_dilate_dr_m: the dilated foot would reach {0.5 * w3 + foot_net:.4g} m "
-            f"from the axis (allowed: net dilation <= {chamber_r - 4 * r_max - 0.5 * w3:.4g} m)")
+            f"from the axis (allowed: net dilation <= {reach - 0.5 * w3:.4g} m)")
     # the widest gap the probing opens, which the stem must bridge inside the shell
     gap_max = n * a["foot_probe_dz_m"] - (n - 1) * a["shell_pull_dz_m"]
     foot_top = float(G.cone_length(profile))      # the foot's top (tip at 0)

@@ -187,3 +187,32 @@ def cone_length(profile_csv: str | Path) -> float:
     if not z:
         raise ValueError(f"{profile_csv}: no 'foot' rows")
     return max(z) - min(z)
+
+
+#: grain radii kept between a penetrator surface and the chamber's floor or wall
+CLEARANCE_RADII = 4
+
+
+def axis_r_max(report: dict) -> float:
+    """The largest grain radius near the axis, where the penetrator works: the fine
+    zone's in a refined bed (its grading is the coarse zone's / coarse_factor), else
+    the bed's."""
+    r_max = float(report["r_max_m"])
+    if report.get("refinement_radius_m"):
+        return r_max / float(report["coarse_factor"])
+    return r_max
+
+
+def wall_reach(report: dict, chamber_radius: float) -> float:
+    """How far from the axis a penetrator surface may reach and keep CLEARANCE_RADII
+    largest grain radii between it and the chamber wall. In a refined bed each zone's
+    width counts in its own largest radius: the coarse ring from the refinement
+    radius to the wall first, then fine grains (negative: nothing may open)."""
+    r_max = float(report["r_max_m"])
+    r_f = report.get("refinement_radius_m")
+    if not r_f or float(r_f) >= chamber_radius:
+        return chamber_radius - CLEARANCE_RADII * r_max
+    coarse_radii = (chamber_radius - float(r_f)) / r_max
+    if coarse_radii >= CLEARANCE_RADII:
+        return chamber_radius - CLEARANCE_RADII * r_max
+    return float(r_f) - (CLEARANCE_RADII - coarse_radii) * axis_r_max(report)

@@ -177,14 +177,15 @@ def _bed(cfg: dict, stage: str, report: dict, sample_dir: Path, rundir: Path, pr
     surface = float(report["surface_z_m"])
     floor = float(report.get("chamber_bottom_z_m", report.get("chamber_floor_z_m", 0.0)))
     r_max = float(report["r_max_m"])
+    k, r_axis = G.CLEARANCE_RADII, G.axis_r_max(report)
     depth_end = float(pen["speed_m_s"]) * float(pen["duration_s"]) - float(pen["start_height_m"])
     tip_depth = depth_end if bur["tip_depth_m"] is None else float(bur["tip_depth_m"])
-    if surface - tip_depth - floor < 4 * r_max:
+    if surface - tip_depth - floor < k * r_axis:
         raise ConfigError(
             f"invalid setting {'burial.tip_depth_m' if bur['tip_depth_m'] is not None else 'penetration.duration_s'}: "
             f"the tip would reach {tip_depth:.4g} m below the surface, but the bed is only "
-            f"{surface - floor:.4g} m deep (allowed: depth <= {surface - floor - 4 * r_max:.4g} m, "
-            f"4 largest radii above the floor)"
+            f"{surface - floor:.4g} m deep (allowed: depth <= {surface - floor - k * r_axis:.4g} m, "
+            f"{k} largest radii of the grains near the axis above the floor)"
         )
     if bur["method"] == "push" and bur["tip_depth_m"] is not None and abs(tip_depth - depth_end) > 1e-9:
         raise ConfigError(
