@@ -77,4 +77,4 @@ rule uplift:
 
 rule study:
     input:
-        [f"{RESULTS}/{c}/{s}/forces.csv" for c in STUDY_CASES for s in ("penetration", "burial", "opening", "uplift")],
+        [f"{RESULTS}/{c}/{s}/forces.csv" for c in STUDY_CASES for s in study_smk.STAGES],

@@ -26,7 +26,8 @@ rule timing:
         "../envs/burrow.yaml"
     input:
         sample=f"{RESULTS}/sample/sample_report.json",
-        reports=[f"{RESULTS}/{c}/{s}/stage_report.json" for c in PP_CASES for s in pp_layout.STAGES],
+        # every stage that ran, Set 2's burial included
+        reports=[f"{RESULTS}/{c}/{s}/stage_report.json" for c in PP_CASES for s in study_smk.STAGES],
     output:
         f"{RESULTS}/timing.csv",
     log:

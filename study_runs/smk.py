@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+#: the study's stages, in order (Set 1, then Set 2's burial, opening, uplift)
+STAGES = ("penetration", "burial", "opening", "uplift")
 # files every stage run leaves in its folder (forces.csv is written last)
 STAGE_FILES = ("forces.csv", "final.restart", "particles_end.dump", "contacts_end.dump",
                "wall_contacts_end.dump", "shell_end.stl", "foot_end.stl", "stage_report.json")

@@ -35,8 +35,9 @@ from burrow.config import ConfigError
 
 from . import forces as F
 from . import geometry as G
+from . import smk
 
-STAGES = ("penetration", "burial", "opening", "uplift")
+STAGES = smk.STAGES
 PREVIOUS = {"opening": "burial", "uplift": "opening"}
 DECK_DIR = REPO / "liggghts_inputs"
 # run-control variables: they change from attempt to attempt, not the physics
