@@ -201,8 +201,8 @@ scales:
   coarse:
     # the largest scale whose sweep (issue 16) and cycle (issue 15) fit in about two hours
     # here: quick's grains (PSD x 50, D50 11 mm, 2.2 grains across the shell) near the axis,
-    # x 2 beyond 5 cm (3,119 grains), in a bed 0.2 m across and 0.3 m deep: the whole
-    # penetrator buried (tip 0.18 m down) with 4 coarse radii to spare above the floor;
+    # x 2 beyond 5 cm (3,119 grains), in a bed 0.2 m across and 0.3 m deep: room for the whole
+    # penetrator buried (tip 0.18 m down) with 4 radii to spare above the floor;
     # density x 30, so I = 0.07 at the 1 cm/s opening: still dynamic.
     # Not comparable with the paper's forces (the grains are twice the paper's).
     study: {mass_scaling: 30, max_inertial_number: 1.0}
@@ -214,7 +214,7 @@ scales:
       coarse_factor: 2
       density_scaling: 30
       deposition_friction_deg: 7     # the quick bed's tuned value (lever 5: tuned on a smaller bed)
-    penetration: {duration_s: 1.8}   # tip 0.18 m down: the whole shell buried (top 8 mm below)
+    penetration: {duration_s: 1.8}   # 0.18 m from where the tip first touches a grain
     sweep: {burial_method: remove}   # one bed, no Set 1 per shape; push is the study's (cases 1, 2)
     cycle:                           # 1 s per cycle: 2 cm/s, probe and pull 5 mm (3 cycles in budget)
       foot_probe_dz_m: 0.005
