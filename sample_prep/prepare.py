@@ -653,6 +653,11 @@ def prepare(cfg: dict, outdir: str | Path, *, binary=None, ranks: int = 1, log_p
     log(f"bed ready in {wall:.1f} s: porosity core {report['porosity_core']:.4f} bulk {report['porosity_bulk']:.4f}, "
         f"Z {report['coordination_number']:.2f}, unbalanced ratio {bed['ubf']:.3g}, "
         f"{report['particle_steps_per_s'] or 0:.3g} particle-steps/s")
+    if not report["equilibrium_reached"]:
+        # handed on all the same (the study stages settle it further), but said
+        log(f"WARNING: the bed did not reach equilibrium: unbalanced force ratio {bed['ubf']:.3g} is above "
+            f"sample.equilibrium_force_ratio = {report['unbalanced_force_ratio_threshold']:g} after "
+            f"sample.equilibrium_time_s; a longer equilibrium_time_s gives it more time")
     return report
 
 
