@@ -234,7 +234,7 @@ def test_run_refuses_before_starting_the_engine(tmp_path):
 # ------------------------------------------------------------------- configuration
 # (override, the key the message must name, a fragment of the allowed range)
 BAD = [
-    ({"scale": "huge"}, "scale", "one of medium, paper, quick"),
+    ({"scale": "huge"}, "scale", "one of coarse, medium, paper, quick"),
     ({"contact": {"friction_deg": 95}}, "contact.friction_deg", "range [0, 89]"),
     ({"contact": {"effective_modulus_Pa": -1}}, "contact.effective_modulus_Pa", "range (0"),
     ({"contact": {"stiffness_ratio_reading": "sideways"}}, "contact.stiffness_ratio_reading", "one of ks_over_kn, kn_over_ks"),
@@ -290,7 +290,7 @@ TYPOS = [
     (["set=engine.mpi_ranks=four"], "engine.mpi_ranks", "type integer"),
     (["engine={mpi_ranks: two}"], "engine.mpi_ranks", "type integer"),
     (["set=contact.friction_deg=[1,2]"], "contact.friction_deg", "type number"),
-    (["scale=huge"], "scale", "one of medium, paper, quick"),
+    (["scale=huge"], "scale", "one of coarse, medium, paper, quick"),
     (["set=engine.mpi_ranks=0"], "engine.mpi_ranks", "range [1, 4096]"),
     (["set=engine.mpi_ranks"], "set", "KEY.PATH=VALUE"),
 ]

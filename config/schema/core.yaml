@@ -7,7 +7,9 @@ properties:
     default: quick
     description: >-
       Named preset of the whole study. quick = a few thousand particles, for CI
-      (minutes); medium = tens of thousands; paper = the paper's 343,125 particles.
+      (minutes); coarse = quick's grains in a refined bed deep enough for the buried
+      penetrator (the sweep and the cycle in well under two hours); medium = tens of
+      thousands; paper = the paper's grains near the axis (refined, 45,273 particles).
       The preset's values come from `scales.<scale>` and override the base values.
   results_root:
     type: string
