@@ -182,3 +182,23 @@ def test_coarse_scale_buries_the_whole_penetrator_above_the_floor_check():
         assert tip_depth > (case["ls_mm"] + case["lc_mm"]) * 1e-3
     assert plan.bed_height_expected_m - tip_depth >= 4 * plan.r_max
     assert plan.refinement is not None and cfg["sweep"]["burial_method"] == "remove"
+
+
+def test_clearance_counts_the_radii_of_the_grains_that_are_there():
+    """The floor and wall clearances (study_runs.geometry): a uniform bed keeps the
+    old rule (4 largest radii); a refined bed counts the fine zone below the tip in
+    the fine radius, and its width to the wall zone by zone."""
+    from study_runs import geometry as G
+
+    uniform = {"r_max_m": 0.01}
+    assert G.axis_r_max(uniform) == 0.01
+    assert G.wall_reach(uniform, 0.1) == pytest.approx(0.1 - 4 * 0.01)
+    refined = {"r_max_m": 0.02, "refinement_radius_m": 0.05, "coarse_factor": 2.0}
+    assert G.axis_r_max(refined) == pytest.approx(0.01)
+    # a coarse ring of 0.05 m holds 2.5 coarse radii; the other 1.5 are fine ones
+    assert G.wall_reach(refined, 0.1) == pytest.approx(0.05 - 1.5 * 0.01)
+    # a wide coarse ring holds all 4: the uniform rule in the coarse radius
+    assert G.wall_reach(refined, 0.2) == pytest.approx(0.2 - 4 * 0.02)
+    # a wider chamber never lets the surface reach less far
+    reach = [G.wall_reach(refined, R) for R in np.linspace(0.05, 0.2, 31)]
+    assert all(b >= a - 1e-12 for a, b in zip(reach, reach[1:]))
