@@ -32,8 +32,7 @@ from burrow import REPO
 from burrow import config as burrow_config
 from postprocess import timing
 from sample_prep import plan as sample_plan
-
-STUDY = ("penetration", "burial", "opening", "uplift")
+from study_runs.smk import STAGES as STUDY
 
 
 def penetration_cost(work: Path, variant: str) -> tuple[int, float, int]:

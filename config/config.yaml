@@ -203,7 +203,7 @@ scales:
     # here: quick's grains (PSD x 50, D50 11 mm, 2.2 grains across the shell) near the axis,
     # x 2 beyond 5 cm (3,119 grains), in a bed 0.2 m across and 0.3 m deep: room for the whole
     # penetrator buried (tip 0.18 m down) with 4 radii to spare above the floor;
-    # density x 30, so I = 0.07 at the 1 cm/s opening: still dynamic.
+    # density x 30, so I = 0.05 at the 1 cm/s opening (measured): still dynamic.
     # Not comparable with the paper's forces (the grains are twice the paper's).
     study: {mass_scaling: 30, max_inertial_number: 1.0}
     sample:

@@ -209,10 +209,8 @@ def wall_reach(report: dict, chamber_radius: float) -> float:
     width counts in its own largest radius: the coarse ring from the refinement
     radius to the wall first, then fine grains (negative: nothing may open)."""
     r_max = float(report["r_max_m"])
-    r_f = report.get("refinement_radius_m")
-    if not r_f or float(r_f) >= chamber_radius:
+    r_f = float(report.get("refinement_radius_m") or chamber_radius)
+    coarse_radii = max(0.0, chamber_radius - r_f) / r_max
+    if not r_f < chamber_radius or coarse_radii >= CLEARANCE_RADII:
         return chamber_radius - CLEARANCE_RADII * r_max
-    coarse_radii = (chamber_radius - float(r_f)) / r_max
-    if coarse_radii >= CLEARANCE_RADII:
-        return chamber_radius - CLEARANCE_RADII * r_max
-    return float(r_f) - (CLEARANCE_RADII - coarse_radii) * axis_r_max(report)
+    return r_f - (CLEARANCE_RADII - coarse_radii) * axis_r_max(report)

@@ -169,9 +169,10 @@ def test_coarse_factor_outside_the_schema_is_a_configuration_error():
 
 
 def test_coarse_scale_buries_the_whole_penetrator_above_the_floor_check():
-    """The coarse scale (sweep and cycle within about two hours): Set 1 ends with the
-    whole shell below the surface, and the planned bed leaves the floor check's 4
-    largest radii below the tip, so the stage plans accept it."""
+    """The coarse scale (sweep and cycle within about two hours): its planned tip
+    depth (v_p t_p, where the removal burial puts the tip) puts the whole shell below
+    the surface, and the planned bed leaves the floor check's 4 largest radii below
+    the tip, so the stage plans accept it."""
     cfg = config.load(overrides={"scale": "coarse"})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", planmod.ChamberWarning)
