@@ -60,6 +60,8 @@ def grain_sizes(sample_cfg: dict | None) -> dict:
 # the triangles' interiors and for edges longer than the size asked for.
 _SIZE_CONSTANT = 4.0
 _MAX_TRIES = 6
+# size-constant factor of a retry after gmsh returned a surface that is not closed
+_OPEN_RETRY_FACTOR = 0.93
 # points per smooth profile piece that gmsh's spline passes through
 _SPLINE_POINTS = 161
 
@@ -280,6 +282,10 @@ def _snap(nodes: np.ndarray, tris: np.ndarray, lateral: np.ndarray, part: _Part)
         nodes[near, 2] = zend
 
 
+class OpenSurfaceError(RuntimeError):
+    """gmsh returned a surface that is not closed (an edge in other than two triangles)."""
+
+
 def orient_outward(nodes: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """Orient a closed surface's triangles consistently, normals outward.
 
@@ -293,7 +299,7 @@ def orient_outward(nodes: np.ndarray, tris: np.ndarray) -> np.ndarray:
     _, inv, counts = np.unique(flat, axis=0, return_inverse=True, return_counts=True)
     inv = inv.ravel()
     if np.any(counts != 2):
-        raise RuntimeError(f"surface not closed: {int(np.sum(counts != 2))} edges not shared by exactly two triangles")
+        raise OpenSurfaceError(f"surface not closed: {int(np.sum(counts != 2))} edges not shared by exactly two triangles")
     # the two triangles of every edge
     owner = np.argsort(inv, kind="stable")
     pair = (owner // 3).reshape(-1, 2)
@@ -366,14 +372,27 @@ def mesh_part(p: Penetrator, part: str, meshes_cfg: dict | None = None) -> Surfa
     dev = deviation_limit(m)
     geo = _Part(p, part)
     c = _SIZE_CONSTANT
+    got, open_error = None, None
     for _ in range(_MAX_TRIES):
         nodes, tris, lateral = _gmsh_mesh(geo, m, c, dev)
         _snap(nodes, tris, lateral, geo)
-        tris = orient_outward(nodes, tris)
+        try:
+            tris = orient_outward(nodes, tris)
+        except OpenSurfaceError as e:
+            # gmsh now and then folds the fan of triangles around the cone's apex (an edge
+            # in four triangles) for some sizes; a slightly finer size meshes it cleanly
+            open_error = e
+            c *= _OPEN_RETRY_FACTOR
+            continue
         got = max_deviation(nodes, tris, lateral, geo)
         if got <= dev:
             return Surface(p.name, part, nodes, tris, lateral, got, dev)
         c *= 0.9 * dev / got
+    if got is None:
+        raise RuntimeError(
+            f"{p.name} {part}: gmsh returned a surface that is not closed at every one of "
+            f"{_MAX_TRIES} sizes tried ({open_error}); change meshes.max_deviation_fraction "
+            f"or meshes.min_element_size_mm")
     raise RuntimeError(
         f"{p.name} {part}: mesh deviates {got / MM:.4f} mm from the exact surface after "
         f"{_MAX_TRIES} refinements (limit {dev / MM:.4f} mm); lower meshes.min_element_size_mm "

@@ -450,6 +450,21 @@ def test_meshes_follow_the_scale_grains():
     assert (fixed["smallest_particle_radius_mm"], fixed["max_element_size_mm"]) == (1.0, 3.0)
 
 
+@pytest.mark.parametrize("fraction", [0.03, 0.05, 0.07])
+def test_foot_closed_where_gmsh_folds_the_apex(fraction, tmp_path):
+    """gmsh's first mesh of the foot at these deviations (the quick/coarse grains, r_min
+    3.75 mm) has an edge in four triangles at the cone's apex; the retry at a finer size
+    gives a closed, outward foot within its deviation limit."""
+    cfg = {"cases": {"case1": copy.deepcopy(PAPER_CASES["case1"])},
+           "meshes": {"smallest_particle_radius_mm": 3.75, "max_element_size_mm": 7.5,
+                      "max_deviation_fraction": fraction}}
+    mesh_build.build(cfg, tmp_path, log=lambda m: None)
+    check_closed_outward(tmp_path / "case1_foot.stl", read_profile(tmp_path / "case1_profile.csv")["foot"])
+    report = read_report(tmp_path / "mesh_report.csv")[("case1", "foot")]
+    limit = fraction * 3.75
+    assert float(report["max_deviation_mm"]) <= limit * (1 + 1e-4)
+
+
 # ---------------------------------------------------------------------------
 # LIGGGHTS imports them cleanly
 # ---------------------------------------------------------------------------
