@@ -258,20 +258,23 @@ def plan(cfg: dict, case: str, *, results: str | Path | None = None, sample_dir:
         rate = (2.0 if radial else 1.0) * float(speed) / w3
         p_geo = inertial.geostatic_stress(porosity, rho_bed, surface - z_tip_end, g)
         inertia[name] = inertial.inertial_number(rate, float(report["d50_m"]), rho, p_geo)
-    limit = float(cfg["study"].get("max_inertial_number", 1e-2))
+    if cyc.get("max_inertial_number") is not None:
+        limit, limit_key = float(cyc["max_inertial_number"]), "cycle.max_inertial_number"
+    else:
+        limit, limit_key = float(cfg["study"].get("max_inertial_number", 1e-2)), "study.max_inertial_number"
     if float(cfg["study"]["mass_scaling"]) > 1:
         for name, i in inertia.items():
             if i > limit:
                 raise ConfigError(
                     f"invalid setting study.mass_scaling: {cfg['study']['mass_scaling']:g} puts the cycle's {name} "
-                    f"phase at an inertial number of {i:.3g}, above study.max_inertial_number = {limit:g} "
-                    f"(allowed: slower cycle speeds, a smaller mass_scaling, or raise study.max_inertial_number)")
+                    f"phase at an inertial number of {i:.3g}, above {limit_key} = {limit:g} "
+                    f"(allowed: slower cycle speeds, a smaller mass_scaling, or raise {limit_key})")
 
     extra = {"shell.stl": base_plan.shell_stl, "foot.stl": base_plan.foot_stl,
              "burial.restart": base_plan.extra_files["previous.restart"]}
     meta = dict(tip_z0_m=z_tip0, surface_z_m=surface, w3_m=w3, dt_s=dt, steps=step,
                 duration_s=step * dt, stem_radius_m=stem_r, stem_length_m=stem_len, stem_z0_m=foot_top,
-                amplitudes=a, cycles=n, inertial_number=inertia,
+                amplitudes=a, cycles=n, inertial_number=inertia, max_inertial_number=limit,
                 inertial_number_rule="(v/D) D50 sqrt(rho s / p) (2 v_r / D for radial phases), "
                                      "p geostatic at the deepest tip depth of the cycle",
                 mass_scaling=float(cfg["study"]["mass_scaling"]), d50_m=float(report["d50_m"]),

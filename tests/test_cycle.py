@@ -192,7 +192,9 @@ def test_bad_settings_refused(settings, key):
 def test_bed_dependent_settings_refused_before_any_run(burial, tmp_path):
     rundir = tmp_path / "cycle"
     for settings, key in (({"cycles": 40, "foot_probe_dz_m": 0.01}, "cycle.foot_probe_dz_m"),
-                          ({"shell_open_dr_m": 0.04}, "cycle.shell_open_dr_m")):
+                          ({"shell_open_dr_m": 0.04}, "cycle.shell_open_dr_m"),
+                          # quick's density x 100 puts SHORT's 5 cm/s phases far above 1e-2
+                          ({"max_inertial_number": 0.01}, "cycle.max_inertial_number")):
         with pytest.raises(ConfigError, match=key.replace(".", r"\.") + r".*allowed"):
             cycle.run(quick_cfg(**settings), CASE, results=burial, rundir=rundir)
         assert not rundir.exists()

@@ -92,3 +92,13 @@ properties:
         maximum: 1
         default: 0.01
         description: Speed of the shell pulled down (m/s).
+      max_inertial_number:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        maximum: 10
+        default: null
+        description: >-
+          Largest inertial number of a cycle phase (stage_report.json, burrow/inertial.py's rule, the
+          radial phases at 2 v_r / D) that density scaling (study.mass_scaling > 1) may bring it to;
+          a phase above it is refused before anything runs. null = study.max_inertial_number. A
+          scale whose Set 1 is allowed to be dynamic can still ask for a quasi-static cycle here.
