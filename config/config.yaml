@@ -116,6 +116,7 @@ discrepancy:
     kratio: 5.0
     friction_deg: 27
     void_ratio: 0.70
+  state: {match: void_ratio}      # relative_density: the sand's D_r on the model's own e_min/e_max
   free_levels: [0.5, 1.0, 2.0]   # design of E* (x baseline)
   candidates: [rolling_resistance, cohesion, friction, stiffness, damping]
   effects:

@@ -1,10 +1,11 @@
 """Command line of the missing-effect workflow (called by rules/discrepancy.smk).
 
     python -m discrepancy leap    --out CSV [--e0 0.724] [--sigma3 100 200 300]
-    python -m discrepancy design  --measured CSV --group NAME --out CSV [--dcfg JSON] [--workers N]
-    python -m discrepancy fit     --measured CSV --runs CSV... --out JSON --added-runs CSV [--dcfg JSON] [--workers N]
-    python -m discrepancy verify  --fit JSON --out CSV [--dcfg JSON] [--workers N]
-    python -m discrepancy report  --measured CSV --runs CSV... --fit JSON --verify CSV --out-dir DIR [--dcfg JSON]
+    python -m discrepancy state   --measured CSV --out JSON [--dcfg JSON] [--workers N]
+    python -m discrepancy design  --measured CSV --group NAME --out CSV [--state JSON] [--dcfg JSON] [--workers N]
+    python -m discrepancy fit     --measured CSV --runs CSV... --out JSON --added-runs CSV [--state JSON] [--dcfg JSON] [--workers N]
+    python -m discrepancy verify  --fit JSON --out CSV [--state JSON] [--dcfg JSON] [--workers N]
+    python -m discrepancy report  --measured CSV --runs CSV... --fit JSON --verify CSV --out-dir DIR [--state JSON] [--dcfg JSON]
     python -m discrepancy all     --measured CSV --out-dir DIR [--dcfg JSON] [--workers N]
 
 ``--dcfg`` is the JSON of the validated ``discrepancy`` configuration section
@@ -59,14 +60,18 @@ def main(argv=None) -> int:
     p.add_argument("--e0", type=float, default=0.724)
     p.add_argument("--sigma3", type=float, nargs="+", default=[100, 200, 300])
     p.add_argument("--dir", default=None)
-    for name in ("design", "fit", "verify", "report", "all"):
+    for name in ("state", "design", "fit", "verify", "report", "all"):
         q = sub.add_parser(name)
         q.add_argument("--dcfg", default=None)
         if name != "verify":
             q.add_argument("--measured", required=True)
-        if name in ("design", "fit", "verify", "all"):
+        if name in ("state", "design", "fit", "verify", "all"):
             q.add_argument("--workers", type=int, default=None)
             q.add_argument("--engine", default=None)
+        if name in ("design", "fit", "verify", "report"):
+            q.add_argument("--state", default=None,
+                           help="state.json of the `state` step (the specimen's void ratio); default: as configured")
+    sub.choices["state"].add_argument("--out", required=True)
     sub.choices["design"].add_argument("--group", required=True)
     sub.choices["design"].add_argument("--out", required=True)
     for name in ("fit", "report"):
@@ -90,6 +95,10 @@ def main(argv=None) -> int:
         return 0
     dcfg = _dcfg(a.dcfg)
     _set_engine(getattr(a, "engine", None))
+    from . import state as S
+    spec_state = json.loads(Path(a.state).read_text()) if getattr(a, "state", None) else None
+    if spec_state is not None:
+        dcfg = S.apply(dcfg, spec_state)
     if a.step == "verify":
         fitres = json.loads(Path(a.fit).read_text())
         jobs = W.verify_jobs(fitres, dcfg)
@@ -98,7 +107,14 @@ def main(argv=None) -> int:
         print(f"verify: {len(jobs)} DEM runs in {time.time() - t0:.0f} s")
         return 0
     meas, tests = W.load_measured(a.measured, dcfg)  # bad data fails here, before any run
-    if a.step == "design":
+    if a.step == "state":
+        if dcfg["state"]["match"] == "relative_density":
+            S.sand_e0(meas, dcfg["state"])  # no e0: fails before any run
+        model = W.DemModel(dcfg["preset"], dcfg["cache_root"])
+        st = S.resolve(meas, tests, dcfg, model, a.workers or dcfg["workers"])
+        atomic_write_text(a.out, json.dumps(st, indent=1) + "\n")
+        print(f"state: {S.describe(st)} ({time.time() - t0:.0f} s)")
+    elif a.step == "design":
         groups = W.design(dcfg, tests.values())
         if a.group not in groups:
             raise SystemExit(f"unknown design group {a.group!r} (allowed: {', '.join(groups)})")
@@ -122,6 +138,7 @@ def main(argv=None) -> int:
         verify = pd.read_csv(a.verify)
         rep = W.verdict(meas, tests, runs, fitres, verify, dcfg)
         rep["measured"] = a.measured
+        rep["state"] = spec_state
         write_report(rep, meas, verify, a.out_dir)
         print(f"named effect: {rep['named_effect']}; gap {rep['gap_before']:.4f} -> {rep['gap_after']:.4f}")
     elif a.step == "all":

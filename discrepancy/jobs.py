@@ -31,26 +31,32 @@ def discrepancy_leap(input, output, params, **_):
           "--sigma3", *params.sigma3])
 
 
+def discrepancy_state(input, output, params, threads, **_):
+    _cli(["state", "--measured", input.measured, "--dcfg", params.dcfg, "--engine", params.engine,
+          "--workers", verify_workers(threads, params.engine), "--out", output[0]])
+
+
 def discrepancy_design(input, output, params, wildcards, **_):
     # one triaxial test at a time (--workers 1), each on engine.mpi_ranks ranks
-    _cli(["design", "--measured", input.measured, "--group", wildcards.group, "--dcfg", params.dcfg,
-          "--engine", params.engine, "--workers", 1, "--out", output[0]])
+    _cli(["design", "--measured", input.measured, "--group", wildcards.group, "--state", input.state,
+          "--dcfg", params.dcfg, "--engine", params.engine, "--workers", 1, "--out", output[0]])
 
 
 def discrepancy_fit(input, output, params, threads, **_):
-    _cli(["fit", "--measured", input.measured, "--runs", *input.runs, "--dcfg", params.dcfg,
-          "--engine", params.engine, "--workers", verify_workers(threads, params.engine),
+    _cli(["fit", "--measured", input.measured, "--runs", *input.runs, "--state", input.state,
+          "--dcfg", params.dcfg, "--engine", params.engine, "--workers", verify_workers(threads, params.engine),
           "--out", output.fit, "--added-runs", output.added])
 
 
 def discrepancy_verify(input, output, params, threads, **_):
-    _cli(["verify", "--fit", input.fit, "--dcfg", params.dcfg, "--engine", params.engine,
+    _cli(["verify", "--fit", input.fit, "--state", input.state, "--dcfg", params.dcfg, "--engine", params.engine,
           "--workers", verify_workers(threads, params.engine), "--out", output[0]])
 
 
 def discrepancy_report(input, output, params, **_):
     _cli(["report", "--measured", input.measured, "--runs", *input.runs, "--fit", input.fit,
-          "--verify", input.verify, "--dcfg", params.dcfg, "--out-dir", Path(output.json).parent])
+          "--verify", input.verify, "--state", input.state, "--dcfg", params.dcfg,
+          "--out-dir", Path(output.json).parent])
 
 
 if __name__ == "__main__" and "snakemake" in globals():

@@ -107,6 +107,9 @@ def markdown(rep: dict) -> str:
                  f"{rep['explained_gap']:.4f}; on the noise seeds' own curves (nothing missing) it explains "
                  f"{', '.join(format(v, '.4f') for v in by)} (RMS {rep['null_explained_rms']:.4f}); `none` unless "
                  f"the data's exceeds {rep['none_factor']} x that RMS")
+    if rep.get("state"):
+        from .state import describe
+        L.append(f"- packing state: {describe(rep['state'])}")
     design = rep.get("design") or {}
     for r in design.get("rounds", []):
         L.append(f"- adaptive design, round {r['round']}: added {', '.join(r['added'])} ({r['dem_runs']} DEM runs)")

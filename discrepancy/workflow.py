@@ -43,6 +43,7 @@ import pandas as pd
 from burrow import measured as measured_io
 
 from . import features as F
+from . import state as state_mod
 from .library import EFFECTS, FREE, baseline_params, design_levels
 from .surrogate import GridSurrogate
 
@@ -69,6 +70,21 @@ class DemModel:
         if missing:
             raise RuntimeError(f"the model returned no column(s) {missing}")
         return df
+
+    def consolidated_void_ratio(self, params: dict, sigma3_kPa: float, seed: int) -> float:
+        """The specimen's void ratio after isotropic consolidation (the run's meta)."""
+        kw = {"preset": self.preset, "seed": int(seed), "return_meta": True}
+        if self.cache_root is not None:
+            kw["cache_root"] = self.cache_root
+        _, meta = self.simulate(dict(params), float(sigma3_kPa), **kw)
+        return float(meta["void_ratio_consolidated"])
+
+    def consolidated_void_ratios(self, jobs: list[dict], workers: int = 1) -> list[float]:
+        if workers <= 1 or len(jobs) <= 1:
+            return [self.consolidated_void_ratio(j["params"], j["sigma3_kPa"], j["seed"]) for j in jobs]
+        with ThreadPoolExecutor(max_workers=workers) as ex:
+            futs = [ex.submit(self.consolidated_void_ratio, j["params"], j["sigma3_kPa"], j["seed"]) for j in jobs]
+            return [f.result() for f in futs]
 
     def run_many(self, jobs: list[dict], workers: int = 1) -> list[pd.DataFrame]:
         """Run jobs (dicts with params, sigma3_kPa, seed) on ``workers`` threads.
@@ -684,6 +700,8 @@ def run_all(measured_path, dcfg: dict, out_dir, model: DemModel | None = None,
     workers = int(workers or dcfg["workers"])
     meas, tests = load_measured(measured_path, dcfg)
     model = model or DemModel(dcfg["preset"], dcfg["cache_root"])
+    spec_state = state_mod.resolve(meas, tests, dcfg, model, workers)
+    dcfg = state_mod.apply(dcfg, spec_state)
     groups = design(dcfg, tests.values())
     jobs = [j for g in groups.values() for j in g]
     runs = runs_table(jobs, model.run_many(jobs, workers))
@@ -693,5 +711,6 @@ def run_all(measured_path, dcfg: dict, out_dir, model: DemModel | None = None,
     verify = runs_table(vjobs, model.run_many(vjobs, workers))
     rep = verdict(meas, tests, runs, fitres, verify, dcfg)
     rep["measured"] = str(measured_path)
+    rep["state"] = spec_state
     R.write_report(rep, meas, verify, out)
     return rep

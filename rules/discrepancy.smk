@@ -43,11 +43,33 @@ rule discrepancy_leap:
         "../discrepancy/jobs.py"
 
 
+# The specimen's packing state (discrepancy.state): the configured void ratio, or the
+# sand's relative density on the model's own e_min/e_max from a few packing runs.
+rule discrepancy_state:
+    conda:
+        "../envs/burrow.yaml"
+    input:
+        measured=DQ_MEASURED,
+        engine=ENGINE,
+        deck=DQ_DECK,
+    output:
+        f"{DQ_OUT}/state.json",
+    log:
+        f"{DQ_OUT}/logs/state.log",
+    params:
+        dcfg=DQ_JSON,
+        engine=DQ_ENGINE,
+    threads: workflow.cores
+    script:
+        "../discrepancy/jobs.py"
+
+
 rule discrepancy_design:
     conda:
         "../envs/burrow.yaml"
     input:
         measured=DQ_MEASURED,
+        state=f"{DQ_OUT}/state.json",
         engine=ENGINE,
         deck=DQ_DECK,
     output:
@@ -74,6 +96,7 @@ rule discrepancy_fit:
     input:
         measured=DQ_MEASURED,
         runs=expand(f"{DQ_OUT}/runs/{{group}}.csv", group=DQ_GROUPS),
+        state=f"{DQ_OUT}/state.json",
         engine=ENGINE,
         deck=DQ_DECK,
     output:
@@ -95,6 +118,7 @@ rule discrepancy_verify:
         "../envs/burrow.yaml"
     input:
         fit=f"{DQ_OUT}/fit.json",
+        state=f"{DQ_OUT}/state.json",
         engine=ENGINE,
         deck=DQ_DECK,
     output:
@@ -118,6 +142,7 @@ rule discrepancy_report:
         runs=expand(f"{DQ_OUT}/runs/{{group}}.csv", group=[*DQ_GROUPS, "adaptive"]),
         fit=f"{DQ_OUT}/fit.json",
         verify=f"{DQ_OUT}/verify.csv",
+        state=f"{DQ_OUT}/state.json",
     output:
         json=f"{DQ_OUT}/report.json",
         md=f"{DQ_OUT}/report.md",

@@ -227,6 +227,77 @@ def test_the_null_reference_keeps_packing_noise_from_being_named(tmp_path):
     assert any("noise seeds" in r for r in rep["none_reasons"]), rep["none_reasons"]
 
 
+def _packing_model(e_max=0.85, e_min=0.70):
+    """A stand-in whose consolidated void ratio follows the box up to jamming: a box looser
+    than e_max relaxes to it, a frictionless packing reaches e_min, a frictional one 0.72."""
+    calls = []
+
+    def simulate(params, sigma3_kPa, seed=1, return_meta=False, **_):
+        calls.append(dict(params, sigma3_kPa=sigma3_kPa))
+        floor = e_min if params["friction_deg"] == 0 else 0.72
+        e_c = min(max(params["void_ratio"], floor), e_max)
+        curve = _analytic_triaxial(dict(params, friction_deg=max(params["friction_deg"], 1.0)), sigma3_kPa, seed=seed)
+        return (curve, {"void_ratio_consolidated": e_c}) if return_meta else curve
+
+    return W.DemModel(simulate=simulate), calls
+
+
+def _e0_file(tmp_path, e0s):
+    x = np.linspace(0, 0.1, 21)
+    rows = [pd.DataFrame({"test": f"t{s3:.0f}", "sigma3_kPa": s3, "axial_strain": x, "volumetric_strain": -0.1 * x,
+                          "deviator_kPa": 2 * s3 * np.tanh(50 * x), "e0": e0})
+            for s3, e0 in zip((100.0, 200.0, 300.0), e0s)]
+    f = tmp_path / "e0.csv"
+    pd.concat(rows).to_csv(f, index=False)
+    return f
+
+
+def test_relative_density_sets_the_specimen_on_the_models_own_index_void_ratios(tmp_path):
+    from discrepancy import state as S
+
+    d = dcfg_default()
+    d["state"] = dict(d["state"], match="relative_density")
+    f = _e0_file(tmp_path, [0.724] * 3)
+    meas, tests = W.load_measured(f, d)
+    model, calls = _packing_model()
+    st = S.resolve(meas, tests, d, model)
+    dr = (0.7389 - 0.724) / (0.7389 - 0.4915)          # the sand's D_r, 0.060
+    assert st["sand_relative_density"] == pytest.approx(dr)
+    assert (st["model_e_min"], st["model_e_max"]) == pytest.approx((0.70, 0.85))
+    target = 0.85 - dr * 0.15
+    assert st["model_void_ratio_target"] == pytest.approx(target)
+    # on the ladder 0.8 -> 0.8 and 0.9 -> 0.85 (jammed): the box between them, linearly
+    assert st["void_ratio"] == pytest.approx(0.8 + (target - 0.8) / 0.05 * 0.1)
+    assert {c["sigma3_kPa"] for c in calls} == {200.0}   # the packing runs at the tests' median sigma3
+    assert S.apply(d, st)["baseline"]["void_ratio"] == st["void_ratio"]
+    # a dense sand maps below the ladder's densest frictional packing: clipped, and said so
+    dense = S.resolve(*W.load_measured(_e0_file(tmp_path, [0.50] * 3), d), d, model)
+    assert dense["clipped"] == "dense" and dense["void_ratio"] == min(d["state"]["packing_void_ratios"])
+    assert "clipped" in S.describe(dense)
+    # the default keeps the configured void ratio and runs nothing
+    n = len(calls)
+    assert S.resolve(meas, tests, dcfg_default(), model) == {"match": "void_ratio", "void_ratio": 0.70}
+    assert len(calls) == n
+
+
+def test_relative_density_without_one_e0_is_refused_before_any_run(tmp_path):
+    from discrepancy import state as S
+
+    d = dcfg_default()
+    d["state"] = dict(d["state"], match="relative_density")
+
+    def never(*a, **k):
+        raise AssertionError("a DEM run started on bad input")
+
+    f = _analytic_case(tmp_path, L.baseline_params(d["baseline"]), "no_e0")
+    with pytest.raises(measured_io.MeasuredDataError, match=r"e0.*discrepancy\.state\.sand_e0"):
+        W.run_all(f, d, tmp_path / "out", model=W.DemModel(simulate=never))
+    with pytest.raises(measured_io.MeasuredDataError, match=r"e0_max_spread"):
+        W.run_all(_e0_file(tmp_path, [0.72, 0.72, 0.75]), d, tmp_path / "out", model=W.DemModel(simulate=never))
+    # the setting stands in for the column
+    assert S.sand_e0(pd.read_csv(f, comment="#"), dict(d["state"], sand_e0=0.6)) == 0.6
+
+
 def test_local_surrogate_is_continuous_with_more_than_three_levels():
     from discrepancy.surrogate import local_weights
     lv = np.array([0.0, -0.7, 0.7, 1.4, 2.1])

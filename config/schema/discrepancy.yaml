@@ -109,6 +109,61 @@ properties:
             maximum: 1.2
             default: 0.70
             description: Target void ratio of the DEM specimen (held; as calibration.void_ratio).
+      state:
+        type: object
+        default: {}
+        additionalProperties: false
+        description: >-
+          The specimen's packing state (discrepancy/state.py). void_ratio: the baseline's
+          void_ratio as set. relative_density: the measured sand's D_r = (e_max - e0) / (e_max -
+          e_min) on its own index void ratios, set on the model material's e_min and e_max measured
+          by packing runs of the same specimen (the `state` step, state.json); the baseline's
+          void_ratio is then the box void ratio that gives that state.
+        properties:
+          match:
+            type: string
+            enum: [void_ratio, relative_density]
+            default: void_ratio
+            description: How the specimen's state is set (see above).
+          sand_e_min:
+            type: number
+            minimum: 0.2
+            maximum: 2
+            default: 0.4915
+            description: The measured sand's minimum void ratio (Ottawa F65, data/ottawa_f65_leap2015/README.md).
+          sand_e_max:
+            type: number
+            minimum: 0.2
+            maximum: 2
+            default: 0.7389
+            description: The measured sand's maximum void ratio (Ottawa F65, data/ottawa_f65_leap2015/README.md).
+          sand_e0:
+            type: [number, "null"]
+            minimum: 0.2
+            maximum: 2
+            default: null
+            description: The sand's void ratio; null = the measured CSV's e0 column (LEAP conversions have it).
+          e0_max_spread:
+            type: number
+            minimum: 0
+            maximum: 1
+            default: 0.01
+            description: Largest difference of e0 between the tests of one run (one specimen state serves all).
+          dense_void_ratio:
+            type: number
+            minimum: 0.3
+            maximum: 1.2
+            default: 0.45
+            description: Box void ratio of the frictionless packing run that measures the model's e_min (over-compressed on purpose).
+          packing_void_ratios:
+            type: array
+            minItems: 2
+            maxItems: 10
+            items: {type: number, minimum: 0.3, maximum: 1.5}
+            default: [0.6, 0.7, 0.8, 0.9, 1.1]
+            description: >-
+              Box void ratios of the baseline's packing runs; the loosest consolidated void ratio is
+              the model's e_max, and the matched state is interpolated between them.
       free_levels:
         type: array
         minItems: 2
