@@ -1,6 +1,7 @@
 """Held-out cases of the missing-effect workflow: values, packings and stresses the tests never use.
 
     python -m discrepancy.heldout --out results/discrepancy/heldout [--cases NAME ...] [--workers 2] [--cache DIR]
+                                  [--real-state relative_density]
 
 Synthetic cases are made by the triaxial model itself (make_synthetic.write_case:
 the effect at a value off the design levels, E* off its configured value, a
@@ -80,12 +81,15 @@ def run_case(name: str, dcfg: dict, out: Path, model, workers: int) -> dict:
         measured.leap_to_tidy(None, csv, modes=("TC",), e0=REAL[name], sigma3_kPa=list(REAL_SIGMA3))
         truth = None
     rep = W.run_all(csv, dcfg, out / name, model=model, workers=workers)
-    return _row(name, rep, truth, time.time() - t0)
+    row = _row(name, rep, truth, time.time() - t0)
+    row["state"] = rep["state"]["match"]
+    row["void_ratio"] = round(rep["state"]["void_ratio"], 4)
+    return row
 
 
 def markdown(table: pd.DataFrame) -> str:
-    L = ["| case | truth | named | parameter found (truth) | E* error | gap before -> after | floor | at bound |",
-         "|---|---|---|---|---|---|---|---|"]
+    L = ["| case | truth | specimen | named | parameter found (truth) | E* error | gap before -> after | floor | at bound |",
+         "|---|---|---|---|---|---|---|---|---|"]
     for _, r in table.iterrows():
         th = ""
         if pd.notna(r.get("theta_found")):
@@ -93,7 +97,9 @@ def markdown(table: pd.DataFrame) -> str:
         elif r["named"] != "none":
             th = r["parameters"]
         e = f"{100 * r['E_rel_error']:+.0f} %" if pd.notna(r.get("E_rel_error")) else ""
-        L.append(f"| {r['case']} | {r['truth']} | {r['named']} | {th} | {e} | "
+        spec = (f"e {r['void_ratio']:.3f}" + (" (D_r matched)" if r.get("state") == "relative_density" else "")
+                if pd.notna(r.get("void_ratio")) else "")
+        L.append(f"| {r['case']} | {r['truth']} | {spec} | {r['named']} | {th} | {e} | "
                  f"{r['gap_before']:.3f} -> {r['gap_after']:.3f} ({100 * r['gap_reduction']:.0f} %) | "
                  f"{r['noise_floor']:.3f} | {'yes' if r['at_bound'] else ''} |")
     return "\n".join(L) + "\n"
@@ -108,6 +114,9 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", nargs="+", default=[*SYNTHETIC, *REAL], choices=[*SYNTHETIC, *REAL])
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--cache", default=None, help="DEM run cache (default: discrepancy.cache_root, or OUT/../cache)")
+    ap.add_argument("--real-state", choices=["void_ratio", "relative_density"], default=None,
+                    help="discrepancy.state.match of the real (LEAP) cases; the synthetic ones are the model's "
+                         "own specimens at baseline.void_ratio (default: as configured)")
     a = ap.parse_args(argv)
     dcfg = config.load()["discrepancy"]
     out = Path(a.out)
@@ -118,7 +127,10 @@ def main(argv=None) -> int:
     if table_csv.exists():  # resume: cases already done are kept
         rows = [r for r in pd.read_csv(table_csv).to_dict(orient="records") if r["case"] not in a.cases]
     for name in a.cases:
-        row = run_case(name, dcfg, out, model, a.workers)
+        d = dcfg
+        if name in REAL and a.real_state:
+            d = dict(dcfg, state=dict(dcfg["state"], match=a.real_state))
+        row = run_case(name, d, out, model, a.workers)
         rows.append(row)
         print(json.dumps(row), flush=True)
         table = pd.DataFrame(rows)
