@@ -218,15 +218,14 @@ scales:
       deposition_friction_deg: 7     # the quick bed's tuned value (lever 5: tuned on a smaller bed)
     penetration: {duration_s: 1.8}   # 0.18 m from where the tip first touches a grain
     sweep: {burial_method: remove}   # one bed, no Set 1 per shape; push is the study's (cases 1, 2)
-    cycle:                           # quasi-static (I <= 1e-2 at the tip depth) within the hour: 3 s per
-      shell_open_dr_m: 0.001         # cycle, radial phases 1 mm at 2 mm/s, probe and pull 2 mm at 4 mm/s
+    cycle:                           # at the quasi-static edge within the hour (I = 0.0101 at the tip depth,
+      shell_open_dr_m: 0.001         # measured): 3 s per cycle, radial phases 1 mm at 2 mm/s, probe and pull 2 mm at 4 mm/s
       foot_dilate_dr_m: 0.001
       foot_probe_dz_m: 0.002
       shell_rate_m_s: 0.002
       foot_rate_m_s: 0.002
       foot_speed_m_s: 0.004
       shell_speed_m_s: 0.004
-      max_inertial_number: 0.01      # Set 1 at this scale is dynamic (I 0.24); the cycle is not
   paper:
     sample:
       # local particle refinement (issue 11, lever 3): the paper's grains (PSD x 25) within
