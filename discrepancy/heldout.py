@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from pathlib import Path
 
@@ -66,6 +67,24 @@ def _row(name: str, rep: dict, truth: dict | None, seconds: float) -> dict:
     return row
 
 
+def peak_friction_angle_deg(q_peak_kPa: float, sigma3_kPa: float) -> float:
+    """Mobilised friction angle at the peak of a drained compression test: sin phi = q / (q + 2 sigma3)."""
+    return math.degrees(math.asin(q_peak_kPa / (q_peak_kPa + 2.0 * sigma3_kPa)))
+
+
+def per_test(name: str, rep: dict) -> list[dict]:
+    """Peak friction angle and maximum dilatancy per test, measured against the named fit."""
+    rows = []
+    for m, a in zip(rep["features_measured"], rep["features_after"]):
+        phi_m = peak_friction_angle_deg(m["q_peak"], m["sigma3_kPa"])
+        phi_a = peak_friction_angle_deg(a["q_peak"], a["sigma3_kPa"])
+        rows.append({"case": name, "test": m["test"], "sigma3_kPa": m["sigma3_kPa"],
+                     "phi_peak_measured_deg": phi_m, "phi_peak_model_deg": phi_a, "phi_error_deg": phi_a - phi_m,
+                     "dilatancy_measured": m["dilatancy"], "dilatancy_model": a["dilatancy"],
+                     "dilatancy_rel_error": a["dilatancy"] / m["dilatancy"] - 1 if m["dilatancy"] else float("nan")})
+    return rows
+
+
 def run_case(name: str, dcfg: dict, out: Path, model, workers: int) -> dict:
     from burrow import measured
     from . import workflow as W
@@ -82,6 +101,7 @@ def run_case(name: str, dcfg: dict, out: Path, model, workers: int) -> dict:
         truth = None
     rep = W.run_all(csv, dcfg, out / name, model=model, workers=workers)
     row = _row(name, rep, truth, time.time() - t0)
+    atomic_write_text(out / name / "per_test.csv", pd.DataFrame(per_test(name, rep)).to_csv(index=False))
     row["state"] = rep["state"]["match"]
     row["void_ratio"] = round(rep["state"]["void_ratio"], 4)
     return row
