@@ -30,8 +30,8 @@ TARGETS = {
     "sample": {"prepare_sample"},
     "paper": {"paper"},
     "calibrate": {"calibration_fit", "calibration_report"},
-    "discrepancy": {"discrepancy_leap", "discrepancy_design", "discrepancy_fit", "discrepancy_verify",
-                    "discrepancy_report"},
+    "discrepancy": {"discrepancy_leap", "discrepancy_state", "discrepancy_design", "discrepancy_fit",
+                    "discrepancy_verify", "discrepancy_report"},
     "bench": {"bench_engine", "bench_dump_reader", "bench_pipeline", "summary"},
     "report": {"report", "summary", "fig4"},
     "cycle": {"cycle_run", "cycle_summary", "cycle_figure", "burial"},
@@ -46,6 +46,7 @@ SIMULATION_DECKS = {
     "opening": {"in.opening.liggghts"},
     "uplift": {"in.uplift.liggghts"},
     "calibration_fit": {"in.triaxial.liggghts"},
+    "discrepancy_state": {"in.triaxial.liggghts"},
     "discrepancy_design": {"in.triaxial.liggghts"},
     "discrepancy_verify": {"in.triaxial.liggghts"},
     "bench_engine": {"in.bench_bed.liggghts", "in.bench_run.liggghts"},
@@ -185,15 +186,22 @@ def test_discrepancy_and_calibration_runs_use_the_pipelines_engine_settings():
     saved_cli, dq_jobs._cli = dq_jobs._cli, calls.append
     try:
         params = SimpleNamespace(dcfg="{}", engine=engine)
-        dq_jobs.discrepancy_design(input=SimpleNamespace(measured="m.csv"), output=["runs/baseline.csv"],
-                                   params=params, wildcards=SimpleNamespace(group="baseline"), threads=2, log="x")
-        dq_jobs.discrepancy_verify(input=SimpleNamespace(fit="fit.json"), output=["verify.csv"], params=params,
-                                   wildcards=SimpleNamespace(), threads=4, log="x")
+        dq_jobs.discrepancy_design(input=SimpleNamespace(measured="m.csv", state="state.json"),
+                                   output=["runs/baseline.csv"], params=params,
+                                   wildcards=SimpleNamespace(group="baseline"), threads=2, log="x")
+        dq_jobs.discrepancy_verify(input=SimpleNamespace(fit="fit.json", state="state.json"), output=["verify.csv"],
+                                   params=params, wildcards=SimpleNamespace(), threads=4, log="x")
+        dq_jobs.discrepancy_state(input=SimpleNamespace(measured="m.csv"), output=["state.json"], params=params,
+                                  wildcards=SimpleNamespace(), threads=4, log="x")
     finally:
         dq_jobs._cli = saved_cli
-    design, verify = ([str(a) for a in argv] for argv in calls)
-    for argv in (design, verify):
+    design, verify, state = ([str(a) for a in argv] for argv in calls)
+    for argv in (design, verify, state):
         assert argv[argv.index("--engine") + 1] == engine, argv
+    # every step after the state step reads the specimen state it wrote
+    for argv in (design, verify):
+        assert argv[argv.index("--state") + 1] == "state.json", argv
+    assert state[0] == "state" and state[state.index("--workers") + 1] == "2", state
     assert design[0] == "design" and design[design.index("--workers") + 1] == "1", design
     assert verify[0] == "verify" and verify[verify.index("--workers") + 1] == "2", verify
     assert dq_jobs.verify_workers(1, engine) == 1
