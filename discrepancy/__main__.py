@@ -108,8 +108,7 @@ def main(argv=None) -> int:
         return 0
     meas, tests = W.load_measured(a.measured, dcfg)  # bad data fails here, before any run
     if a.step == "state":
-        if dcfg["state"]["match"] == "relative_density":
-            S.sand_e0(meas, dcfg["state"])  # no e0: fails before any run
+        # resolve() reads the sand's e0 (or refuses) before its first packing run
         model = W.DemModel(dcfg["preset"], dcfg["cache_root"])
         st = S.resolve(meas, tests, dcfg, model, a.workers or dcfg["workers"])
         atomic_write_text(a.out, json.dumps(st, indent=1) + "\n")

@@ -19,13 +19,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import time
 from pathlib import Path
 
 import pandas as pd
 
 from burrow.liggghts import atomic_write_text
+from burrow.triaxial.strength import peak_friction_angle_deg
 
 from . import make_synthetic as MS
 from .library import EFFECTS
@@ -65,11 +65,6 @@ def _row(name: str, rep: dict, truth: dict | None, seconds: float) -> dict:
             row["theta_found"] = params[truth["parameter"]]
             row["theta_rel_error"] = params[truth["parameter"]] / truth["theta"] - 1
     return row
-
-
-def peak_friction_angle_deg(q_peak_kPa: float, sigma3_kPa: float) -> float:
-    """Mobilised friction angle at the peak of a drained compression test: sin phi = q / (q + 2 sigma3)."""
-    return math.degrees(math.asin(q_peak_kPa / (q_peak_kPa + 2.0 * sigma3_kPa)))
 
 
 def per_test(name: str, rep: dict) -> list[dict]:

@@ -79,23 +79,24 @@ class DemModel:
         _, meta = self.simulate(dict(params), float(sigma3_kPa), **kw)
         return float(meta["void_ratio_consolidated"])
 
-    def consolidated_void_ratios(self, jobs: list[dict], workers: int = 1) -> list[float]:
-        if workers <= 1 or len(jobs) <= 1:
-            return [self.consolidated_void_ratio(j["params"], j["sigma3_kPa"], j["seed"]) for j in jobs]
-        with ThreadPoolExecutor(max_workers=workers) as ex:
-            futs = [ex.submit(self.consolidated_void_ratio, j["params"], j["sigma3_kPa"], j["seed"]) for j in jobs]
-            return [f.result() for f in futs]
-
-    def run_many(self, jobs: list[dict], workers: int = 1) -> list[pd.DataFrame]:
-        """Run jobs (dicts with params, sigma3_kPa, seed) on ``workers`` threads.
+    @staticmethod
+    def _map(fn, jobs: list[dict], workers: int) -> list:
+        """fn(params, sigma3_kPa, seed) of every job on ``workers`` threads, in job order.
 
         Each DEM run is its own LIGGGHTS process, so threads are enough.
         """
         if workers <= 1 or len(jobs) <= 1:
-            return [self.run(j["params"], j["sigma3_kPa"], j["seed"]) for j in jobs]
+            return [fn(j["params"], j["sigma3_kPa"], j["seed"]) for j in jobs]
         with ThreadPoolExecutor(max_workers=workers) as ex:
-            futs = [ex.submit(self.run, j["params"], j["sigma3_kPa"], j["seed"]) for j in jobs]
+            futs = [ex.submit(fn, j["params"], j["sigma3_kPa"], j["seed"]) for j in jobs]
             return [f.result() for f in futs]
+
+    def consolidated_void_ratios(self, jobs: list[dict], workers: int = 1) -> list[float]:
+        return self._map(self.consolidated_void_ratio, jobs, workers)
+
+    def run_many(self, jobs: list[dict], workers: int = 1) -> list[pd.DataFrame]:
+        """Run jobs (dicts with params, sigma3_kPa, seed) on ``workers`` threads."""
+        return self._map(self.run, jobs, workers)
 
 
 # --------------------------------------------------------------- measured data

@@ -402,10 +402,10 @@ def test_heldout_per_test_friction_angle_and_dilatancy():
     from discrepancy import heldout as H
 
     # q = sigma3 -> sigma1 / sigma3 = 2 -> sin phi = 1/3; q = 3 sigma3 -> sin phi = 3/5
-    assert H.peak_friction_angle_deg(100.0, 100.0) == pytest.approx(math.degrees(math.asin(1 / 3)))
     rep = {"features_measured": [{"test": "t", "q_peak": 300.0, "sigma3_kPa": 100.0, "dilatancy": 0.5}],
            "features_after": [{"test": "t", "q_peak": 100.0, "sigma3_kPa": 100.0, "dilatancy": 0.6}]}
     (row,) = H.per_test("case", rep)
     assert row["phi_peak_measured_deg"] == pytest.approx(math.degrees(math.asin(0.6)))
+    assert row["phi_peak_model_deg"] == pytest.approx(math.degrees(math.asin(1 / 3)))
     assert row["phi_error_deg"] == pytest.approx(math.degrees(math.asin(1 / 3)) - math.degrees(math.asin(0.6)))
     assert row["dilatancy_rel_error"] == pytest.approx(0.2)
