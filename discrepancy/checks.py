@@ -29,3 +29,9 @@ def check_discrepancy(cfg: dict) -> None:
             raise ConfigError(
                 f"invalid setting discrepancy.effects.stiffness.levels: {m} makes kratio {kr * float(m)} "
                 f"with baseline.kratio = {kr} (allowed: kratio in [0.1, 100])")
+    e = float(d["baseline"]["void_ratio"])
+    for off in d["effects"]["packing"]["levels"]:
+        if not 0.3 <= e + float(off) <= 1.5:
+            raise ConfigError(
+                f"invalid setting discrepancy.effects.packing.levels: {off} makes the box void ratio "
+                f"{e + float(off):.3f} with baseline.void_ratio = {e} (allowed: void ratios in [0.3, 1.5])")

@@ -134,6 +134,18 @@ EFFECTS: dict[str, Effect] = {e.name: e for e in [
         theta_off=lambda b: 0.0, apply=_damping,
         physical=(0.0, 0.9),
     ),
+    Effect(
+        "packing", "void_ratio", "-",
+        "The specimen's packing state: the void ratio of the box the specimen is grown in before "
+        "it is consolidated (burrow.triaxial.specimen). A void ratio says how dense a sand is only "
+        "against its own e_min/e_max, and spheres pack denser than angular grains, so the sand's e0 "
+        "may be a looser state for spheres than it reads. A looser box lowers the peak and the "
+        "dilatancy and makes the specimen contract first; boxes looser than jamming all relax to "
+        "the model's e_max.",
+        theta_off=lambda b: b["void_ratio"], apply=_set("void_ratio"),
+        # the triaxial model's own range of box void ratios (burrow.triaxial.settings)
+        physical=(0.3, 1.5),
+    ),
 ]}
 
 #: the baseline's free parameter (refitted for the baseline and every candidate)

@@ -113,7 +113,13 @@ def markdown(rep: dict) -> str:
     design = rep.get("design") or {}
     for r in design.get("rounds", []):
         L.append(f"- adaptive design, round {r['round']}: added {', '.join(r['added'])} ({r['dem_runs']} DEM runs)")
+    for c in design.get("pair_corrections", []):
+        L.append(f"- pair correction {c['correction']} ({c['pair']}): DEM gap {c['dem_gap']:.4f} at "
+                 f"{_fmt_params(c['parameters'])} (additive surrogate {c['surrogate_gap']:.4f}); refitted to "
+                 f"{_fmt_params(c.get('next_parameters', {}))}")
     L.append(f"- verdict: {rep['verdict_note']}")
+    if rep.get("pair_reasons"):
+        L.append("- why no pair: " + "; ".join(rep["pair_reasons"]))
     if rep["none_reasons"]:
         L.append("- why `none`: " + "; ".join(rep["none_reasons"]))
     ru = rep.get("runner_up")

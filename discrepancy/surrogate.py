@@ -114,3 +114,91 @@ class GridSurrogate:
         if best[2] > float(grid_rss[a, b]):  # the polish never makes it worse
             best = (u0, t0, float(grid_rss[a, b]))
         return best
+
+
+#: points per axis of the grid search of :meth:`PairSurrogate.fit` (three axes)
+GRID_PAIR = 17
+
+
+class PairSurrogate:
+    """Two effects together: their changes of the curves added to the baseline's.
+
+    S(u, ta, tb) = A(u, ta) + B(u, tb) - base(u), from the two candidates' own
+    surrogates, plus their interaction I(ta, tb) where the pair was run on the
+    cross grid of both designs' levels at E* x 1 (I = AB - A - B + base there),
+    plus the defect correction: at points z_i
+    where the pair was run by DEM, d_i = DEM(z_i) - A - B + base is the two
+    effects' interaction there. The correction c + (z - z_mean) G is the
+    least-squares linear fit through the d_i with the smallest slopes (the
+    pseudo-inverse): a constant from one run, a slope along the line through two.
+    """
+
+    def __init__(self, a: GridSurrogate, b: GridSurrogate, t_off_a: float, t_off_b: float, corrections=None,
+                 interaction=None):
+        assert np.allclose(a.u, b.u)
+        self.a, self.b = a, b
+        # the two effects' interaction at E* x 1 on the grid of both designs' levels (n_ta, n_tb, k),
+        # zero at either effect's off level; None = taken as zero everywhere
+        self.interaction = None if interaction is None else np.asarray(interaction, float)
+        assert self.interaction is None or self.interaction.shape[:2] == (len(a.t), len(b.t))
+        self.ta_off, self.tb_off = float(t_off_a), float(t_off_b)
+        self.corrections = list(corrections or [])
+        self._c, self._g, self._z0 = None, None, None
+        if self.corrections:
+            z = np.array([c[0] for c in self.corrections], float)
+            d = np.array([c[1] for c in self.corrections], float)
+            self._z0 = z.mean(0)
+            self._c = d.mean(0)
+            self._g = np.linalg.pinv(z - self._z0) @ (d - self._c)          # (3, n)
+
+    @property
+    def bounds(self):
+        return [self.a.bounds[0], self.a.bounds[1], self.b.bounds[1]]
+
+    def additive(self, u: float, ta: float, tb: float) -> np.ndarray:
+        v = self.a(u, ta) + self.b(u, tb) - self.a(u, self.ta_off)
+        if self.interaction is not None:
+            v = v + np.einsum("i,j,ijk->k", local_weights(self.a.t, ta), local_weights(self.b.t, tb),
+                              self.interaction)
+        return v
+
+    def correction(self, u: float, ta: float, tb: float):
+        if self._c is None:
+            return 0.0
+        return self._c + (np.array([u, ta, tb]) - self._z0) @ self._g
+
+    def __call__(self, u: float, ta: float, tb: float) -> np.ndarray:
+        return self.additive(u, ta, tb) + self.correction(u, ta, tb)
+
+    def fit(self, target: np.ndarray, weights: np.ndarray, mask: np.ndarray | None = None):
+        """Least squares over the box of both designs; returns (u, ta, tb, rss)."""
+        keep = np.ones(len(target), bool) if mask is None else mask
+        ug, ag, bg = (np.linspace(lo, hi, GRID_PAIR) for lo, hi in self.bounds)
+        wu = np.array([local_weights(self.a.u, u) for u in ug])
+        wa = np.array([local_weights(self.a.t, t) for t in ag])
+        wb = np.array([local_weights(self.b.t, t) for t in bg])
+        w0 = local_weights(self.a.t, self.ta_off)
+        va = np.einsum("ai,bj,ijk->abk", wu, wa, self.a.values[:, :, keep])       # (u, ta, k)
+        vb = np.einsum("ai,bj,ijk->abk", wu, wb, self.b.values[:, :, keep])       # (u, tb, k)
+        v0 = np.einsum("ai,j,ijk->ak", wu, w0, self.a.values[:, :, keep])          # (u, k)
+        r = va[:, :, None, :] + vb[:, None, :, :] - v0[:, None, None, :] - target[keep]
+        if self.interaction is not None:
+            r = r + np.einsum("bj,cl,jlk->bck", wa, wb, self.interaction[:, :, keep])[None]
+        if self._c is not None:
+            # the linear correction is a sum of one term per axis
+            g = self._g[:, keep]
+            r = r + self._c[keep] - self._z0 @ g
+            r = r + (ug[:, None] * g[0])[:, None, None, :] + (ag[:, None] * g[1])[None, :, None, :] \
+                + (bg[:, None] * g[2])[None, None, :, :]
+        grid_rss = ((r * weights[keep]) ** 2).sum(-1)
+        i, j, m = np.unravel_index(int(np.argmin(grid_rss)), grid_rss.shape)
+        z0 = [float(ug[i]), float(ag[j]), float(bg[m])]
+
+        def rss(z):
+            e = (self(*z) - target)[keep] * weights[keep]
+            return float(e @ e)
+
+        res = minimize(rss, z0, bounds=self.bounds, method="L-BFGS-B")
+        if float(res.fun) <= float(grid_rss[i, j, m]):
+            return float(res.x[0]), float(res.x[1]), float(res.x[2]), float(res.fun)
+        return z0[0], z0[1], z0[2], float(grid_rss[i, j, m])

@@ -32,6 +32,7 @@ once by :func:`run_all`):
 """
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from concurrent.futures import ThreadPoolExecutor
@@ -45,7 +46,7 @@ from burrow import measured as measured_io
 from . import features as F
 from . import state as state_mod
 from .library import EFFECTS, FREE, baseline_params, design_levels
-from .surrogate import GridSurrogate
+from .surrogate import GridSurrogate, PairSurrogate
 
 CURVE_COLUMNS = ("axial_strain", "volumetric_strain", "deviator_kPa")
 
@@ -158,6 +159,16 @@ def design(dcfg: dict, sigma3s) -> dict[str, list[dict]]:
             for u in (u_levels if _factorial(dcfg, name) else [0.0]):
                 jobs += point(name, name, u, t, theta)
         groups[name] = jobs
+    for pname in dcfg.get("pair_factorial", []):
+        a, b = pname.split("+")
+        jobs = []
+        for ta, tha in _active_levels(EFFECTS[a], base, dcfg["effects"][a]["levels"]):
+            for tb, thb in _active_levels(EFFECTS[b], base, dcfg["effects"][b]["levels"]):
+                # a cross point: both effects on, at E* x 1 (group names the second effect's level)
+                p = EFFECTS[b].params(EFFECTS[a].params(dict(base), tha), thb)
+                jobs += [{"group": _cross_group(pname, tb), "effect": pname, "u": 0.0, "t": float(ta),
+                          "theta": float(tha), "seed": seed, "sigma3_kPa": s3, "params": p} for s3 in s3s]
+        groups[pname] = jobs
     if 0.0 not in [round(float(u), 12) for u in u_levels]:
         raise ValueError("discrepancy.free_levels must include 1 (the configured E*)")
     seeds = []
@@ -167,6 +178,21 @@ def design(dcfg: dict, sigma3s) -> dict[str, list[dict]]:
             seeds.append(j)
     groups["seeds"] = seeds
     return groups
+
+
+def _t_of(eff, off: float, theta: float) -> float:
+    """The fit coordinate of theta (ln(theta/off) for log effects), rounded as the design keys are."""
+    return round(math.log(theta / off), 12) if eff.log else round(float(theta), 12)
+
+
+def _active_levels(eff, base: dict, levels) -> list[tuple[float, float]]:
+    """(t, theta) of an effect's design levels other than its off level."""
+    off = eff.theta_off(base)
+    return [(_t_of(eff, off, th), float(th)) for th in design_levels(eff, base, levels) if abs(th - off) >= 1e-12]
+
+
+def _cross_group(pname: str, tb: float) -> str:
+    return f"{pname}|{tb:.12g}"
 
 
 def runs_table(jobs: list[dict], curves: list[pd.DataFrame]) -> pd.DataFrame:
@@ -251,8 +277,47 @@ def _bic(rss: float, n: int, k: int) -> float:
     return float(n * math.log(max(rss, 1e-300) / n) + k * math.log(n))
 
 
-def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> dict:
-    """Fit the baseline and every candidate through their designs; rank them."""
+def pair_name(a: str, b: str) -> str:
+    """The name of two effects together (the order of the configured candidates)."""
+    return f"{a}+{b}"
+
+
+def _theta(eff, off: float, t: float) -> float:
+    return off * math.exp(t) if eff.log else t
+
+
+def _pair_candidate(name, a, b, psur, prob, base, n, cv) -> dict:
+    """The fit of two effects together through their additive surrogate."""
+    u, ta, tb, rss = psur.fit(prob.target, prob.weights)
+    ea, eb = EFFECTS[a], EFFECTS[b]
+    tha, thb = _theta(ea, ea.theta_off(base), ta), _theta(eb, eb.theta_off(base), tb)
+    fitted = {**base, FREE: base[FREE] * math.exp(u)}
+    (ub, ab, bb) = psur.bounds
+    return {
+        "name": name, "kind": "pair", "effects": [a, b], "n_params": 3, "u": u, "theta": tha,
+        "thetas": {a: tha, b: thb}, "t": [ta, tb],
+        "gap": float(math.sqrt(rss / n)), "score": _bic(rss, n, 3), "cv_gap": cv,
+        "parameters": {FREE: fitted[FREE], **ea.report(fitted, tha), **eb.report(fitted, thb)},
+        "model_params": eb.params(ea.params(fitted, tha), thb),
+        "at_bound": _at_bound(u, ub) or _at_bound(ta, ab) or _at_bound(tb, bb),
+        "at_physical_bound": _at_physical_bound(ea, tha) or _at_physical_bound(eb, thb),
+        "bound_side": {"u": _bound_side(u, ub), "t": _bound_side(ta, ab), "t2": _bound_side(tb, bb)},
+        "corrected": len(psur.corrections),
+        # a pair whose second effect sits at its off value is only the single effect
+        "degenerate": any(abs(t - t0) <= 0.01 * (hi - lo)
+                          for t, t0, (lo, hi) in ((ta, psur.ta_off, ab), (tb, psur.tb_off, bb))),
+        "note": f"{a} and {b} together; their changes of the curves are added (the DEM runs "
+                "at the fit correct the sum for their interaction)",
+    }
+
+
+def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
+        corrections: dict | None = None) -> dict:
+    """Fit the baseline, every candidate and the pairs of the best ones through their designs; rank them.
+
+    ``corrections`` (pair name -> [(point, residual vector)]) are the defect
+    corrections of :func:`_correct_pair`: DEM runs of the pair minus its additive surrogate.
+    """
     prob = Problem(measured, tests, runs, dcfg)
     base = _base(dcfg)
     seed = int(dcfg["seed"])
@@ -261,14 +326,19 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
     base_rows = np.array([prob.vector(pts[("baseline", u, 0.0, seed)]) for u in u_levels])
     n = len(prob.target)
 
-    def cv_gap(sur: GridSurrogate, fix_t=None):
+    def cv_gap(sur, fix_t=None):
         if len(prob.names) < 2:
             return None
         sq = []
         for i in range(len(prob.names)):
             keep = prob.test_of != i
-            u, t, _ = sur.fit(prob.target, prob.weights, fix_t=fix_t, mask=keep)
-            r = ((sur(u, t) - prob.target) * prob.weights)[~keep]
+            if isinstance(sur, PairSurrogate):
+                *z, _ = sur.fit(prob.target, prob.weights, mask=keep)
+                pred = sur(*z)
+            else:
+                u, t, _ = sur.fit(prob.target, prob.weights, fix_t=fix_t, mask=keep)
+                pred = sur(u, t)
+            r = ((pred - prob.target) * prob.weights)[~keep]
             sq.append(r ** 2)
         return float(np.sqrt(np.mean(np.concatenate(sq))))
 
@@ -276,7 +346,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
     bsur = GridSurrogate(u_levels, [0.0], base_rows[:, None, :])
     bu, _, brss = bsur.fit(prob.target, prob.weights, fix_t=0.0)
     baseline = {
-        "name": "baseline", "n_params": 1, "u": bu, "theta": None,
+        "name": "baseline", "kind": "baseline", "n_params": 1, "u": bu, "theta": None,
         "gap": float(math.sqrt(brss / n)), "score": _bic(brss, n, 1),
         "cv_gap": cv_gap(bsur, fix_t=0.0),
         "parameters": {FREE: base[FREE] * math.exp(bu)},
@@ -286,6 +356,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
     }
     cands = []
     surrogates = {}
+    t_offs = {}
     for name in dcfg["candidates"]:
         eff = EFFECTS[name]
         off = eff.theta_off(base)
@@ -293,6 +364,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
         for theta in design_levels(eff, base, dcfg["effects"][name]["levels"]):
             t_levels.append(round(math.log(theta / off), 12) if eff.log else round(float(theta), 12))
         t_off = 0.0 if eff.log else round(float(off), 12)
+        t_offs[name] = t_off
         vals = np.empty((len(u_levels), len(t_levels), n))
         i0 = list(u_levels).index(0.0)
         for i, u in enumerate(u_levels):
@@ -308,11 +380,11 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
         sur = GridSurrogate(u_levels, t_levels, vals)
         surrogates[name] = sur
         u, t, rss = sur.fit(prob.target, prob.weights)
-        theta = off * math.exp(t) if eff.log else t
+        theta = _theta(eff, off, t)
         fitted = {**base, FREE: base[FREE] * math.exp(u)}
         mp = eff.params(fitted, theta)
         cands.append({
-            "name": name, "n_params": 2, "u": u, "theta": theta,
+            "name": name, "kind": "single", "effects": [name], "n_params": 2, "u": u, "theta": theta,
             "gap": float(math.sqrt(rss / n)), "score": _bic(rss, n, 2),
             "cv_gap": cv_gap(sur),
             "parameters": {FREE: fitted[FREE], **eff.report(fitted, theta)},
@@ -322,6 +394,26 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
             "bound_side": {"u": _bound_side(u, sur.bounds[0]), "t": _bound_side(t, sur.bounds[1])},
             "note": eff.note,
         })
+    # pairs of the best candidates: two effects' changes added (k = 3 in the BIC)
+    top = [c["name"] for c in sorted(cands, key=lambda c: c["score"])][: int(dcfg["pair_top"])]
+    for a, b in itertools.combinations(top, 2):
+        a, b = sorted((a, b), key=list(dcfg["candidates"]).index)
+        name = pair_name(a, b)
+        inter = None
+        if name in dcfg.get("pair_factorial", []):
+            sa, sb = surrogates[a], surrogates[b]
+            i0 = list(u_levels).index(0.0)
+            inter = np.zeros((len(sa.t), len(sb.t), n))
+            for j, ta in enumerate(sa.t):
+                for m, tb in enumerate(sb.t):
+                    if abs(ta - t_offs[a]) < 1e-12 or abs(tb - t_offs[b]) < 1e-12:
+                        continue
+                    both = prob.vector(pts[(_cross_group(name, tb), 0.0, round(float(ta), 12), seed)])
+                    inter[j, m] = both - sa.values[i0, j] - sb.values[i0, m] + base_rows[i0]
+        psur = PairSurrogate(surrogates[a], surrogates[b], t_offs[a], t_offs[b],
+                             (corrections or {}).get(name), inter)
+        surrogates[name] = psur
+        cands.append(_pair_candidate(name, a, b, psur, prob, base, n, cv_gap(psur)))
     cands.sort(key=lambda c: c["score"])
     for c in cands:
         c["delta_score_vs_baseline"] = c["score"] - baseline["score"]
@@ -336,6 +428,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict) -> 
     meas = F.measurement_noise(measured, prob.sq, prob.sv)
     null = _null_explained(prob, pts, dcfg, bsur, surrogates)
     return {
+        "_surrogates": surrogates,   # for the pair corrections; dropped before anything is written
         "criterion": "BIC",
         "criterion_note": (f"BIC = n ln(RSS/n) + k ln n on the normalised residuals of q/sigma3 and eps_v at "
                            f"{len(prob.grid)} strain points x 2 channels x {len(prob.names)} tests (n = {n}); "
@@ -366,15 +459,20 @@ def _null_explained(prob: Problem, pts: dict, dcfg: dict, bsur: GridSurrogate, s
     n = len(prob.target)
     explained, best = [], []
     by = {name: [] for name in surrogates}
+    extra = {name: [] for name, sur in surrogates.items() if isinstance(sur, PairSurrogate)}
     for s in dcfg["noise_seeds"]:
         key = ("seeds", 0.0, 0.0, int(s))
         if key not in pts:
             continue
         target = prob.vector(pts[key])
         g0 = math.sqrt(bsur.fit(target, prob.weights, fix_t=0.0)[2] / n)
-        fits = {name: math.sqrt(sur.fit(target, prob.weights)[2] / n) for name, sur in surrogates.items()}
+        fits = {name: math.sqrt(sur.fit(target, prob.weights)[-1] / n) for name, sur in surrogates.items()}
         for name, g in fits.items():
             by[name].append(math.sqrt(max(0.0, g0 ** 2 - g ** 2)))
+            if isinstance(surrogates[name], PairSurrogate):
+                # what the second effect adds to the better of the two alone
+                g1 = min(fits[e] for e in name.split("+"))
+                extra[name].append(math.sqrt(max(0.0, g1 ** 2 - g ** 2)))
         name = min(fits, key=fits.get)
         explained.append(by[name][-1])
         best.append(name)
@@ -383,7 +481,8 @@ def _null_explained(prob: Problem, pts: dict, dcfg: dict, bsur: GridSurrogate, s
         return float(np.sqrt(np.mean(np.square(v)))) if v else 0.0
 
     return {"null_explained": explained, "null_best": best, "null_explained_rms": rms(explained),
-            "null_explained_by": by, "null_explained_rms_by": {k: rms(v) for k, v in by.items()}}
+            "null_explained_by": by, "null_explained_rms_by": {k: rms(v) for k, v in by.items()},
+            "null_extra_by": extra, "null_extra_rms_by": {k: rms(v) for k, v in extra.items()}}
 
 
 def _at_bound(v, bounds, tol=1e-6):
@@ -429,8 +528,9 @@ def extend_design(fitres: dict, dcfg: dict) -> dict | None:
     d = json.loads(json.dumps(dcfg))
     base = _base(dcfg)
     changed = []
-    lead = fitres["candidates"][0]["name"]
-    refine = _factorial(d, lead) and fitres["candidates"][0]["bound_side"] == {"u": 0, "t": 0}
+    singles = [c for c in fitres["candidates"] if c.get("kind", "single") == "single"]
+    lead = singles[0]["name"]
+    refine = _factorial(d, lead) and singles[0]["bound_side"] == {"u": 0, "t": 0}
     if not _factorial(d, lead):
         # the leader's interaction with E* is resolved: its levels at every E* level
         d["factorial_candidates"] = list(d.get("factorial_candidates", [])) + [lead]
@@ -441,23 +541,33 @@ def extend_design(fitres: dict, dcfg: dict) -> dict | None:
         new = math.exp(_next_level(np.log(d["free_levels"]), side, log=False))
         d["free_levels"] = sorted(d["free_levels"] + [new])
         changed.append(f"E* x {new:.4g}")
+    extended = set()
     for c in fitres["candidates"][: int(dcfg["adaptive_top"])]:
-        side = c["bound_side"]["t"]
-        if side == 0:
-            continue
-        eff = EFFECTS[c["name"]]
-        off = eff.theta_off(base)
-        thetas = design_levels(eff, base, d["effects"][c["name"]]["levels"])
-        theta = _next_level(thetas, side, log=eff.log)
-        lo, hi = eff.physical
-        theta = min(max(theta, lo), hi)
-        if (side > 0 and theta <= thetas.max()) or (side < 0 and theta >= thetas.min()):
-            continue  # the box already reaches the physical bound
-        level = _config_level(eff, off, theta)
-        d["effects"][c["name"]]["levels"] = list(d["effects"][c["name"]]["levels"]) + [float(level)]
-        changed.append(f"{c['name']} {eff.parameter} = {theta:.4g}")
+        # a pair's two parameters sit on the boxes of its two effects' own designs
+        for name, key in zip(c.get("effects", [c["name"]]), ("t", "t2")):
+            side = c["bound_side"][key]
+            if side == 0 or (name, side) in extended:
+                continue
+            extended.add((name, side))
+            eff = EFFECTS[name]
+            off = eff.theta_off(base)
+            thetas = design_levels(eff, base, d["effects"][name]["levels"])
+            theta = _next_level(thetas, side, log=eff.log)
+            lo, hi = eff.physical
+            theta = min(max(theta, lo), hi)
+            if (side > 0 and theta <= thetas.max()) or (side < 0 and theta >= thetas.min()):
+                continue  # the box already reaches the physical bound
+            level = _config_level(eff, off, theta)
+            d["effects"][name]["levels"] = list(d["effects"][name]["levels"]) + [float(level)]
+            changed.append(f"{name} {eff.parameter} = {theta:.4g}")
+    pairs = [c for c in fitres["candidates"] if c.get("kind") == "pair" and not c.get("degenerate")]
+    if pairs and pairs[0]["score"] < singles[0]["score"] and pairs[0]["name"] not in d.get("pair_factorial", []):
+        # the leading pair beats every single effect through its additive surrogate: its two
+        # effects' interaction is run on the cross grid of their levels (at E* x 1)
+        d["pair_factorial"] = list(d.get("pair_factorial", [])) + [pairs[0]["name"]]
+        changed.append(f"{pairs[0]['name']} on the cross grid of its levels")
     if refine:
-        changed += _refine_at_fit(d, fitres["candidates"][0], base)
+        changed += _refine_at_fit(d, singles[0], base)
     if not changed:
         return None
     d["_extended"] = changed
@@ -528,18 +638,74 @@ def fit_adaptive(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: 
         rounds.append({"round": k + 1, "added": nxt.pop("_extended"), "dem_runs": len(jobs)})
         d = nxt
         res = fit(measured, tests, pd.concat([runs, *added], ignore_index=True), d)
+    corrections = []
+    if model is not None and int(dcfg["pair_corrections"]) > 0:
+        res, corr_runs, corrections = _correct_pair(measured, tests, pd.concat([runs, *added], ignore_index=True),
+                                                    d, res, model, workers)
+        added += corr_runs
+    res.pop("_surrogates", None)
     res["design"] = {"free_levels": d["free_levels"], "factorial_candidates": d.get("factorial_candidates", []),
                      "effect_levels": {n: d["effects"][n]["levels"] for n in d["candidates"]},
-                     "rounds": rounds}
+                     "pair_factorial": d.get("pair_factorial", []),
+                     "rounds": rounds, "pair_corrections": corrections}
     extra = pd.concat(added, ignore_index=True) if added else runs.iloc[:0].copy()
     return res, extra
 
 
+def _correct_pair(measured, tests, runs, dcfg, res, model, workers):
+    """Defect correction of the best pair: run it by DEM at its fit, add the
+    difference to its additive surrogate, fit again (``pair_corrections`` times
+    at most, or until the fit stops moving).
+
+    The additive surrogate takes two effects as independent; the run at the fit
+    shows how far they are not, there, and the next fit sees it. Returns the
+    last fit, the runs (tables) and one record per correction.
+    """
+    seed = int(dcfg["seed"])
+    offsets, tables, log = {}, [], []
+    s3s = sorted(set(float(v) for v in tests.values()))
+    for k in range(int(dcfg["pair_corrections"])):
+        pair = next((c for c in res["candidates"] if c["kind"] == "pair" and not c["degenerate"]), None)
+        if pair is None:
+            break
+        jobs = [{"group": f"pair_correction{k + 1}", "effect": pair["name"], "u": pair["u"], "t": 0.0,
+                 "theta": pair["theta"], "seed": seed, "sigma3_kPa": s3, "params": pair["model_params"]}
+                for s3 in s3s]
+        t = runs_table(jobs, model.run_many(jobs, workers))
+        t["run"] += 900000 + 1000 * k
+        prob_old = Problem(measured, tests, runs, dcfg)
+        runs = pd.concat([runs, t], ignore_index=True)
+        tables.append(t)
+        prob = Problem(measured, tests, runs, dcfg)
+        if len(prob.grid) != len(prob_old.grid) or not np.allclose(prob.grid, prob_old.grid):
+            break  # a shorter run changed the comparison grid: the old surrogate no longer applies
+        psur = res["_surrogates"][pair["name"]]
+        z = [pair["u"], *pair["t"]]
+        dem = prob.vector({float(s): g for s, g in t.groupby("sigma3_kPa")})
+        offsets.setdefault(pair["name"], []).append((z, dem - psur.additive(*z)))
+        log.append({"pair": pair["name"], "correction": k + 1, "parameters": pair["parameters"],
+                    "surrogate_gap": pair["gap"], "dem_gap": prob.gap_of(dem)})
+        new = fit(measured, tests, runs, dcfg, corrections=offsets)
+        moved = next((c for c in new["candidates"] if c["name"] == pair["name"]), None)
+        res = new
+        if moved is None:
+            break  # the pair's effects are no longer among the best
+        widths = [hi - lo for lo, hi in psur.bounds]
+        step = max(abs(a - b) / w for a, b, w in zip([moved["u"], *moved["t"]], z, widths) if w > 0)
+        log[-1]["next_parameters"] = moved["parameters"]
+        if step < 0.02:
+            break
+    return res, tables, log
+
+
 # -------------------------------------------------------------- verification
 def verify_jobs(fitres: dict, dcfg: dict) -> list[dict]:
-    """DEM runs at the fitted parameters: the baseline, the winner, the runner-up."""
+    """DEM runs at the fitted parameters: the baseline, the best single effect and its
+    runner-up, and the best pair."""
     seed = int(dcfg["seed"])
-    who = [fitres["baseline"]] + fitres["candidates"][: 2 if dcfg["verify_runner_up"] else 1]
+    singles = [c for c in fitres["candidates"] if c.get("kind", "single") == "single"]
+    pairs = [c for c in fitres["candidates"] if c.get("kind") == "pair" and not c.get("degenerate")]
+    who = [fitres["baseline"]] + singles[: 2 if dcfg["verify_runner_up"] else 1] + pairs[:1]
     jobs = []
     for c in who:
         for s3 in sorted(set(fitres["tests"].values())):
@@ -585,6 +751,34 @@ def _none_reasons(before: dict, best: dict, best_eval: dict, explained: float, f
     return reasons
 
 
+def _pair_reasons(order: list[dict], evals: dict, dem_score: dict, fitres: dict, dcfg: dict) -> list[str]:
+    """Why the best pair (when it leads by DEM) is not named (empty: it is, or a single effect leads).
+
+    A pair is named only when its DEM run beats the best single effect's by the
+    BIC (the third parameter pays ln n) and the gap its second effect explains
+    beyond the better single one, sqrt(gap_single^2 - gap_pair^2), is more than
+    none_factor x what a second effect explains on the noise seeds' curves.
+    """
+    if not order or order[0].get("kind") != "pair" or order[0]["name"] not in evals:
+        return []
+    pair = order[0]
+    single = next((c for c in order if c.get("kind", "single") == "single" and c["name"] in evals), None)
+    if single is None:
+        return []
+    reasons = []
+    if dem_score[pair["name"]] >= dem_score[single["name"]]:
+        reasons.append(f"the pair {pair['name']} does not lower the DEM {fitres['criterion']} of "
+                       f"{single['name']} alone")
+    g1, g2 = evals[single["name"]]["gap"], evals[pair["name"]]["gap"]
+    extra = math.sqrt(max(0.0, g1 ** 2 - g2 ** 2))
+    null = float(fitres["noise"].get("null_extra_rms_by", {}).get(pair["name"], 0.0))
+    if extra <= dcfg["none_factor"] * null:
+        reasons.append(f"what the pair {pair['name']} explains beyond {single['name']} alone by DEM, "
+                       f"{extra:.4f}, is within {dcfg['none_factor']} x the {null:.4f} (RMS) that a second "
+                       "effect explains on the noise seeds' own curves")
+    return reasons
+
+
 def _verdict_note(named: str, before: dict, after: dict, best: dict, best_eval: dict, floor: float,
                   within_noise: bool) -> str:
     small = before["gap"] - best_eval["gap"] <= floor
@@ -622,10 +816,16 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
     # the surrogate preselects; among the candidates run by DEM the DEM BIC decides
     evals = {c["name"]: _evaluate(prob, tests, curves[c["name"]], meas_feat)
              for c in fitres["candidates"] if c["name"] in curves}
-    dem_score = {name: _bic(n * e["gap"] ** 2, n, 2) for name, e in evals.items()}
+    k_of = {c["name"]: int(c["n_params"]) for c in fitres["candidates"]}
+    dem_score = {name: _bic(n * e["gap"] ** 2, n, k_of[name]) for name, e in evals.items()}
     dem_score["baseline"] = _bic(n * before["gap"] ** 2, n, 1)
     order = sorted(fitres["candidates"], key=lambda c: (c["name"] not in evals,
                                                         dem_score.get(c["name"], c["score"])))
+    pair_reasons = _pair_reasons(order, evals, dem_score, fitres, dcfg)
+    if pair_reasons:
+        # the pair is not named: the best single effect competes alone
+        i = next(i for i, c in enumerate(order) if c.get("kind", "single") == "single")
+        order = [order[i]] + order[:i] + order[i + 1:]
     best, runner = order[0], (order[1] if len(order) > 1 else None)
     best_eval = evals[best["name"]]
     floor = fitres["noise"]["floor"]
@@ -651,6 +851,8 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
         "gap_after": after["gap"],
         "gap_reduction": 1.0 - after["gap"] / before["gap"] if before["gap"] > 0 else 0.0,
         "none_reasons": reasons,
+        "pair_reasons": pair_reasons,
+        "named_effects": [] if named == "none" else list(best.get("effects", [best["name"]])),
         "verdict_note": _verdict_note(named, before, after, best, best_eval, floor, within_noise),
         "gap_within_noise": within_noise,
         "explained_gap": explained,

@@ -160,15 +160,16 @@ def _analytic_triaxial(params, sigma3_kPa, seed=1, **_):
     dilatancy from rolling resistance, and a smooth packing "noise" set by the seed.
     """
     x = np.linspace(0, 0.2, 81)
-    phi = np.radians(min(params["friction_deg"] + 30 * params["rolling_friction"], 60.0))
+    loose = params.get("void_ratio", 0.7) - 0.7      # a looser box: weaker and less dilative
+    phi = np.radians(min(params["friction_deg"] + 30 * params["rolling_friction"] - 25 * loose, 60.0))
     ratio = 2 * np.sin(phi) / (1 - np.sin(phi)) * (1 + 0.5 * params["cohesion_energy_density_J_m3"]
                                                    / params["effective_modulus_Pa"])
     e50 = params["effective_modulus_Pa"] * 5e-5 * (5.0 / params["kratio"]) ** 0.2 / sigma3_kPa
     rng = np.random.default_rng(int(seed))
     wobble = 1 + 0.01 * rng.normal() * np.sin(30 * x + rng.uniform(0, 6))
     q = sigma3_kPa * ratio * np.tanh(x * e50 / ratio) * wobble
-    dil = 0.1 + 0.8 * params["rolling_friction"] + 0.005 * (params["friction_deg"] - 27)
-    ev = 0.004 * np.tanh(x / 0.01) - dil * np.maximum(x - 0.01, 0) * (1 - 0.2 * params["normal_damping_ratio"])
+    dil = 0.1 + 0.8 * params["rolling_friction"] + 0.005 * (params["friction_deg"] - 27) - 1.2 * loose
+    ev = (0.004 + 0.05 * loose) * np.tanh(x / 0.01) - dil * np.maximum(x - 0.01, 0) * (1 - 0.2 * params["normal_damping_ratio"])
     return pd.DataFrame({"axial_strain": x, "volumetric_strain": ev, "deviator_kPa": q})
 
 
@@ -187,7 +188,7 @@ def test_adaptive_design_leaves_no_estimate_on_a_box_bound(tmp_path):
     truth["effective_modulus_Pa"] *= 1.2
     f = _analytic_case(tmp_path, truth, "roll")
     model = W.DemModel(simulate=_analytic_triaxial)
-    fixed = dict(d, adaptive_rounds=0)
+    fixed = dict(d, adaptive_rounds=0, pair_top=0)   # singles only: the bound is the point here
     rep0 = W.run_all(f, fixed, tmp_path / "fixed", model=model, workers=1)
     assert rep0["ranking"][0]["name"] == "rolling_resistance"
     assert rep0["ranking"][0]["at_bound"] and rep0["parameters"]["rolling_friction"] == pytest.approx(0.7)
@@ -225,6 +226,28 @@ def test_the_null_reference_keeps_packing_noise_from_being_named(tmp_path):
     assert rep["named_effect"] == "none", rep["none_reasons"]
     assert len(rep["noise"]["null_explained"]) == len(d["noise_seeds"])
     assert any("noise seeds" in r for r in rep["none_reasons"]), rep["none_reasons"]
+
+
+def test_a_pair_of_effects_is_named_and_its_interaction_corrected(tmp_path):
+    """Rolling resistance with a looser packing: neither alone gives the strength and the
+    dilatancy together; the pair is named, with both parameters, after its DEM corrections."""
+    d = dcfg_default()
+    d["verify_runner_up"] = False
+    d["candidates"] = d["candidates"] + ["packing"]
+    base = L.baseline_params(d["baseline"])
+    truth = L.EFFECTS["packing"].params(L.EFFECTS["rolling_resistance"].params(base, 0.45), 0.85)
+    truth["effective_modulus_Pa"] *= 1.3
+    rep = W.run_all(_analytic_case(tmp_path, truth, "pair"), d, tmp_path / "pair",
+                    model=W.DemModel(simulate=_analytic_triaxial), workers=1)
+    assert rep["named_effect"] == "rolling_resistance+packing", (rep["pair_reasons"], rep["ranking"][:3])
+    assert rep["named_effects"] == ["rolling_resistance", "packing"]
+    assert rep["parameters"]["rolling_friction"] == pytest.approx(0.45, abs=0.05)
+    assert rep["parameters"]["void_ratio"] == pytest.approx(0.85, abs=0.02)
+    assert rep["parameters"]["effective_modulus_Pa"] == pytest.approx(2.6e8, rel=0.15)
+    single = next(r for r in rep["ranking"] if "+" not in r["name"] and r["gap_dem"] is not None)
+    assert rep["gap_after"] < 0.5 * single["gap_dem"], (rep["gap_after"], single)
+    assert rep["design"]["pair_corrections"], rep["design"]
+    assert "pair correction 1" in (tmp_path / "pair" / "report.md").read_text()
 
 
 def _packing_model(e_max=0.85, e_min=0.70):

@@ -186,7 +186,7 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {type: string, enum: [rolling_resistance, cohesion, friction, stiffness, damping]}
+        items: {type: string, enum: [rolling_resistance, cohesion, friction, stiffness, damping, packing]}
         default: [rolling_resistance, cohesion, friction, stiffness, damping]
         description: The effects tried (discrepancy/library.py has a physical note on each).
       effects:
@@ -257,6 +257,20 @@ properties:
                 items: {type: number, minimum: 0, maximum: 1}
                 default: [0.3, 0.7]
                 description: Contact critical-damping ratios beta (normal = shear) tried (0 = off is added).
+          packing:
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              levels:
+                type: array
+                minItems: 1
+                maxItems: 4
+                items: {type: number, minimum: -0.5, maximum: 0.8}
+                default: [0.1, 0.25]
+                description: >-
+                  Offsets added to the specimen's box void ratio (baseline.void_ratio, or the one
+                  discrepancy.state sets; 0 = the baseline is added); the sums must lie in [0.3, 1.5].
       adaptive_rounds:
         type: integer
         minimum: 0
@@ -273,6 +287,28 @@ properties:
         maximum: 5
         default: 3
         description: How many of the best candidates (surrogate BIC) the adaptive design may extend.
+      pair_top:
+        type: integer
+        minimum: 0
+        maximum: 6
+        default: 6
+        description: >-
+          Pairs of effects tried together: every pair among the pair_top best single candidates
+          (surrogate BIC; the default tries every pair of the library, since an effect that
+          makes things worse alone, such as a looser packing, can be half of the best pair), fitted through the sum of the two effects' changes of the curves
+          (three parameters with E*, k = 3 in the BIC); the best pair is run by DEM and named only
+          when it beats the best single effect by the DEM BIC and what its second effect explains
+          is more than none_factor x what a second effect explains on the noise seeds (0 or 1 = no pairs).
+      pair_corrections:
+        type: integer
+        minimum: 0
+        maximum: 6
+        default: 3
+        description: >-
+          Defect corrections of the best pair: it is run by DEM at its fit, the differences from
+          its additive surrogate at the runs so far (the two effects' interaction there) are added
+          to it as a linear correction, and it is fitted again, this many times at most, or until
+          the fit moves by less than 2 % of its box (0 = the additive fit only).
       none_factor:
         type: number
         minimum: 1
