@@ -118,13 +118,14 @@ discrepancy:
     void_ratio: 0.70
   state: {match: void_ratio}      # relative_density: the sand's D_r on the model's own e_min/e_max
   free_levels: [0.5, 1.0, 2.0]   # design of E* (x baseline)
-  candidates: [rolling_resistance, cohesion, friction, stiffness, damping]
+  candidates: [rolling_resistance, cohesion, friction, stiffness, damping, packing]
   effects:
     rolling_resistance: {levels: [0.2, 0.7]}   # mu_r
     cohesion: {levels: [0.05, 0.15]}           # k / E*
     friction: {levels: [-20, 12]}              # deg, added to baseline.friction_deg
     stiffness: {levels: [0.5, 2.0]}            # x baseline.kratio
     damping: {levels: [0.3, 0.7]}              # contact critical-damping ratio
+    packing: {levels: [0.1, 0.25]}             # added to the box void ratio (baseline.void_ratio)
   none_factor: 2.0               # none if the baseline's gap < 2 x the noise floor
   leap: {e0: 0.724, sigma3_kPa: [100, 200, 300]}
 

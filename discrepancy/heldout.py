@@ -37,6 +37,9 @@ SYNTHETIC = {
     "friction_35": {"effect": "friction", "theta": 35.0, "E_mult": 1.4, "packing_seed": 23},
     "friction_15": {"effect": "friction", "theta": 15.0, "E_mult": 0.7, "packing_seed": 24},
     "stiffness_8": {"effect": "stiffness", "theta": 8.0, "E_mult": 0.9, "packing_seed": 25},
+    "packing_0.88": {"effect": "packing", "theta": 0.88, "E_mult": 1.15, "packing_seed": 29},
+    "rolling_0.30+packing_0.85": {"effect": "rolling_resistance+packing", "theta": [0.30, 0.85], "E_mult": 0.8,
+                                  "packing_seed": 30},
     "null_1.25": {"effect": None, "theta": None, "E_mult": 1.25, "packing_seed": 27},
     "null_0.6": {"effect": None, "theta": None, "E_mult": 0.6, "packing_seed": 28},
 }
@@ -60,10 +63,13 @@ def _row(name: str, rep: dict, truth: dict | None, seconds: float) -> dict:
         row["E_truth"] = truth["effective_modulus_Pa"]
         if rep["named_effect"] != "none":
             row["E_rel_error"] = params["effective_modulus_Pa"] / truth["effective_modulus_Pa"] - 1
-        if truth["parameter"] and truth["parameter"] in params:
-            row["theta_truth"] = truth["theta"]
-            row["theta_found"] = params[truth["parameter"]]
-            row["theta_rel_error"] = params[truth["parameter"]] / truth["theta"] - 1
+        found = {k: params[k] for k in truth.get("parameters", {}) if k in params}
+        if found:
+            k = next(iter(found))  # the first effect's parameter in the columns, every one in theta_errors
+            row["theta_truth"] = truth["parameters"][k]
+            row["theta_found"] = found[k]
+            row["theta_rel_error"] = found[k] / truth["parameters"][k] - 1
+            row["theta_errors"] = json.dumps({p: round(v / truth["parameters"][p] - 1, 4) for p, v in found.items()})
     return row
 
 
@@ -107,7 +113,10 @@ def markdown(table: pd.DataFrame) -> str:
          "|---|---|---|---|---|---|---|---|---|"]
     for _, r in table.iterrows():
         th = ""
-        if pd.notna(r.get("theta_found")):
+        errs = json.loads(r["theta_errors"]) if isinstance(r.get("theta_errors"), str) else {}
+        if len(errs) > 1:
+            th = "; ".join(f"{k} {v:+.0%}" for k, v in errs.items()) + f" ({r['parameters']})"
+        elif pd.notna(r.get("theta_found")):
             th = f"{r['theta_found']:.3g} ({r['theta_truth']:.3g}; {100 * r['theta_rel_error']:+.0f} %)"
         elif r["named"] != "none":
             th = r["parameters"]

@@ -45,9 +45,20 @@ NOISE = {"deviator_over_sigma3": 0.01, "volumetric_strain": 1e-4}
 def truth_params(case: dict, dcfg: dict) -> dict:
     p = baseline_params(dcfg["baseline"])
     p[FREE] = p[FREE] * case["E_mult"]
-    if case["effect"] is not None:
-        p = EFFECTS[case["effect"]].params(p, case["theta"])
+    for name, theta in _effects_of(case).items():
+        p = EFFECTS[name].params(p, theta)
     return p
+
+
+def _effects_of(case: dict) -> dict:
+    """{effect: theta} of a case; a pair is written "a+b" with one theta per effect."""
+    if case["effect"] is None:
+        return {}
+    names = case["effect"].split("+")
+    thetas = case["theta"] if isinstance(case["theta"], (list, tuple)) else [case["theta"]]
+    if len(names) != len(thetas):
+        raise ValueError(f"case effect {case['effect']!r} needs one theta per effect, got {case['theta']!r}")
+    return dict(zip(names, map(float, thetas)))
 
 
 def make_case(name: str, dcfg: dict, out_dir, model=None, sigma3s=SIGMA3_KPA, packing_seed=None,
@@ -94,7 +105,8 @@ def write_case(name: str, case: dict, dcfg: dict, out_dir, model=None, sigma3s=S
     truth = {
         "case": name, "hidden_effect": eff or "none",
         "theta": case["theta"],
-        "parameter": EFFECTS[eff].parameter if eff else None,
+        "parameter": EFFECTS[eff].parameter if eff and "+" not in eff else None,
+        "parameters": {EFFECTS[n].parameter: t for n, t in _effects_of(case).items()},
         "effective_modulus_Pa": p[FREE], "model_params": p, "packing_seed": int(packing_seed),
         "sigma3_kPa": list(map(float, sigma3s)), "noise": NOISE, "preset": dcfg["preset"],
     }

@@ -286,9 +286,14 @@ def _theta(eff, off: float, t: float) -> float:
     return off * math.exp(t) if eff.log else t
 
 
-def _pair_candidate(name, a, b, psur, prob, base, n, cv) -> dict:
-    """The fit of two effects together through their additive surrogate."""
-    u, ta, tb, rss = psur.fit(prob.target, prob.weights)
+def _pair_candidate(name, a, b, psur, prob, base, n, cv, at=None) -> dict:
+    """The fit of two effects together through their additive surrogate (or the pair at
+    the point ``at`` = (u, ta, tb))."""
+    if at is None:
+        u, ta, tb, rss = psur.fit(prob.target, prob.weights)
+    else:
+        u, ta, tb = map(float, at)
+        rss = float(((psur(u, ta, tb) - prob.target) * prob.weights) @ ((psur(u, ta, tb) - prob.target) * prob.weights))
     ea, eb = EFFECTS[a], EFFECTS[b]
     tha, thb = _theta(ea, ea.theta_off(base), ta), _theta(eb, eb.theta_off(base), tb)
     fitted = {**base, FREE: base[FREE] * math.exp(u)}
@@ -654,21 +659,28 @@ def fit_adaptive(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: 
 
 def _correct_pair(measured, tests, runs, dcfg, res, model, workers):
     """Defect correction of the best pair: run it by DEM at its fit, add the
-    difference to its additive surrogate, fit again (``pair_corrections`` times
-    at most, or until the fit stops moving).
+    difference to its additive surrogate, fit again (``pair_corrections`` DEM
+    runs at most, or until the fit stops moving); the pair is then the run
+    point with the smallest DEM gap.
 
-    The additive surrogate takes two effects as independent; the run at the fit
-    shows how far they are not, there, and the next fit sees it. Returns the
-    last fit, the runs (tables) and one record per correction.
+    The additive surrogate takes two effects as independent; the runs at the
+    fits show how far they are not, there, and the next fit sees it. A
+    400-particle specimen's curves are not smooth in its parameters, so the
+    fits need not converge: of the points run, the best by DEM is kept (every
+    one of them is a DEM run, and the verification runs it again). Returns the
+    fit, the runs (tables) and one record per correction.
     """
     seed = int(dcfg["seed"])
+    base = _base(dcfg)
     offsets, tables, log = {}, [], []
     s3s = sorted(set(float(v) for v in tests.values()))
+    pair, prob = None, None
     for k in range(int(dcfg["pair_corrections"])):
         pair = next((c for c in res["candidates"] if c["kind"] == "pair" and not c["degenerate"]), None)
-        if pair is None:
-            break
-        jobs = [{"group": f"pair_correction{k + 1}", "effect": pair["name"], "u": pair["u"], "t": 0.0,
+        if pair is None or (log and pair["name"] != log[0]["pair"]):
+            break  # no pair, or another one leads now: the corrections so far are of the first
+        group = f"pair_correction{k + 1}"
+        jobs = [{"group": group, "effect": pair["name"], "u": pair["u"], "t": 0.0,
                  "theta": pair["theta"], "seed": seed, "sigma3_kPa": s3, "params": pair["model_params"]}
                 for s3 in s3s]
         t = runs_table(jobs, model.run_many(jobs, workers))
@@ -683,18 +695,34 @@ def _correct_pair(measured, tests, runs, dcfg, res, model, workers):
         z = [pair["u"], *pair["t"]]
         dem = prob.vector({float(s): g for s, g in t.groupby("sigma3_kPa")})
         offsets.setdefault(pair["name"], []).append((z, dem - psur.additive(*z)))
-        log.append({"pair": pair["name"], "correction": k + 1, "parameters": pair["parameters"],
-                    "surrogate_gap": pair["gap"], "dem_gap": prob.gap_of(dem)})
+        log.append({"pair": pair["name"], "correction": k + 1, "group": group, "point": z,
+                    "parameters": pair["parameters"], "surrogate_gap": pair["gap"], "dem_gap": prob.gap_of(dem)})
+        if k + 1 == int(dcfg["pair_corrections"]):
+            break
         new = fit(measured, tests, runs, dcfg, corrections=offsets)
         moved = next((c for c in new["candidates"] if c["name"] == pair["name"]), None)
-        res = new
         if moved is None:
-            break  # the pair's effects are no longer among the best
+            break
+        res = new
         widths = [hi - lo for lo, hi in psur.bounds]
         step = max(abs(a - b) / w for a, b, w in zip([moved["u"], *moved["t"]], z, widths) if w > 0)
         log[-1]["next_parameters"] = moved["parameters"]
         if step < 0.02:
             break
+    if log:
+        best = min(log, key=lambda r: r["dem_gap"])
+        best["kept"] = True
+        name = best["pair"]
+        res = fit(measured, tests, runs, dcfg, corrections=offsets)
+        a, b = name.split("+")
+        old = next(c for c in res["candidates"] if c["name"] == name)
+        psur = res["_surrogates"][name]
+        kept = _pair_candidate(name, a, b, psur, Problem(measured, tests, runs, dcfg), base,
+                               int(res["n_residuals"]), old["cv_gap"], at=best["point"])
+        kept["kept_correction"] = best["correction"]
+        kept["delta_score_vs_baseline"] = kept["score"] - res["baseline"]["score"]
+        res["candidates"] = sorted([kept if c["name"] == name else c for c in res["candidates"]],
+                                   key=lambda c: c["score"])
     return res, tables, log
 
 

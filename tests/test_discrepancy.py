@@ -233,7 +233,6 @@ def test_a_pair_of_effects_is_named_and_its_interaction_corrected(tmp_path):
     dilatancy together; the pair is named, with both parameters, after its DEM corrections."""
     d = dcfg_default()
     d["verify_runner_up"] = False
-    d["candidates"] = d["candidates"] + ["packing"]
     base = L.baseline_params(d["baseline"])
     truth = L.EFFECTS["packing"].params(L.EFFECTS["rolling_resistance"].params(base, 0.45), 0.85)
     truth["effective_modulus_Pa"] *= 1.3

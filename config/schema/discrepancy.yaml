@@ -187,7 +187,7 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {type: string, enum: [rolling_resistance, cohesion, friction, stiffness, damping, packing]}
-        default: [rolling_resistance, cohesion, friction, stiffness, damping]
+        default: [rolling_resistance, cohesion, friction, stiffness, damping, packing]
         description: The effects tried (discrepancy/library.py has a physical note on each).
       effects:
         type: object
@@ -302,13 +302,14 @@ properties:
       pair_corrections:
         type: integer
         minimum: 0
-        maximum: 6
-        default: 3
+        maximum: 8
+        default: 4
         description: >-
-          Defect corrections of the best pair: it is run by DEM at its fit, the differences from
-          its additive surrogate at the runs so far (the two effects' interaction there) are added
-          to it as a linear correction, and it is fitted again, this many times at most, or until
-          the fit moves by less than 2 % of its box (0 = the additive fit only).
+          DEM runs of the best pair at its fits (defect corrections): each run's difference from the
+          pair's additive surrogate (the two effects' interaction there) is added to it as a linear
+          correction through the runs so far, and it is fitted again, up to this many runs or until
+          the fit moves by less than 2 % of its box; the pair is then the run point with the smallest
+          DEM gap (0 = the additive fit only).
       none_factor:
         type: number
         minimum: 1
