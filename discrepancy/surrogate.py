@@ -155,6 +155,11 @@ class PairSurrogate:
     def bounds(self):
         return [self.a.bounds[0], self.a.bounds[1], self.b.bounds[1]]
 
+    def uncorrected(self) -> "PairSurrogate":
+        """The pair without its defect corrections: those are fitted to one dataset's runs
+        near its fit and extrapolate linearly; the rest is exact at every design run."""
+        return PairSurrogate(self.a, self.b, self.ta_off, self.tb_off, None, self.interaction)
+
     def additive(self, u: float, ta: float, tb: float) -> np.ndarray:
         v = self.a(u, ta) + self.b(u, tb) - self.a(u, self.ta_off)
         if self.interaction is not None:

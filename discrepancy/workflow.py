@@ -317,11 +317,13 @@ def _pair_candidate(name, a, b, psur, prob, base, n, cv, at=None) -> dict:
 
 
 def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
-        corrections: dict | None = None) -> dict:
+        corrections: dict | None = None, noise: dict | None = None) -> dict:
     """Fit the baseline, every candidate and the pairs of the best ones through their designs; rank them.
 
     ``corrections`` (pair name -> [(point, residual vector)]) are the defect
     corrections of :func:`_correct_pair`: DEM runs of the pair minus its additive surrogate.
+    ``noise``: the noise block of an earlier fit of the same design and seeds (the
+    corrections leave it unchanged: it is taken as it is, not fitted again).
     """
     prob = Problem(measured, tests, runs, dcfg)
     base = _base(dcfg)
@@ -423,6 +425,8 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
     for c in cands:
         c["delta_score_vs_baseline"] = c["score"] - baseline["score"]
     # the DEM's own spread and the measurement's noise, in the gap metric
+    if noise is not None:
+        return _fit_result(prob, tests, baseline, cands, surrogates, noise)
     seed_gaps = []
     ref = prob.unstack(base_rows[list(u_levels).index(0.0)]) if 0.0 in list(u_levels) else None
     for s in dcfg["noise_seeds"]:
@@ -432,12 +436,19 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
     seed_gap = float(np.sqrt(np.mean(np.square(seed_gaps)))) if seed_gaps else 0.0
     meas = F.measurement_noise(measured, prob.sq, prob.sv)
     null = _null_explained(prob, pts, dcfg, bsur, surrogates)
+    return _fit_result(prob, tests, baseline, cands, surrogates,
+                       {"measurement": meas, "dem_seed_gap": seed_gap, "dem_seed_gaps": seed_gaps,
+                        "floor": float(math.hypot(seed_gap, meas["gap"])), **null})
+
+
+def _fit_result(prob, tests, baseline, cands, surrogates, noise) -> dict:
+    n = len(prob.target)
     return {
         "_surrogates": surrogates,   # for the pair corrections; dropped before anything is written
         "criterion": "BIC",
         "criterion_note": (f"BIC = n ln(RSS/n) + k ln n on the normalised residuals of q/sigma3 and eps_v at "
                            f"{len(prob.grid)} strain points x 2 channels x {len(prob.names)} tests (n = {n}); "
-                           "k = 1 (baseline: E*) or 2 (E* + the effect's parameter). cv_gap: "
+                           "k = 1 (baseline: E*), 2 (E* + the effect's parameter) or 3 (a pair of effects). cv_gap: "
                            "leave-one-pressure-out cross-validated gap of the same fits."),
         "n_residuals": n,
         "grid": prob.grid.tolist(),
@@ -445,8 +456,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
         "tests": tests,
         "baseline": baseline,
         "candidates": cands,
-        "noise": {"measurement": meas, "dem_seed_gap": seed_gap, "dem_seed_gaps": seed_gaps,
-                  "floor": float(math.hypot(seed_gap, meas["gap"])), **null},
+        "noise": noise,
     }
 
 
@@ -459,10 +469,13 @@ def _null_explained(prob: Problem, pts: dict, dcfg: dict, bsur: GridSurrogate, s
     sqrt(gap_baseline^2 - gap_candidate^2), is what packing noise alone lets
     that candidate's parameter absorb: the verdict names an effect only when
     the gap it explains in the measured data (by DEM) is more than
-    ``none_factor`` times its RMS over the seeds.
+    ``none_factor`` times its RMS over the seeds. Pairs are fitted there
+    without their defect corrections (fitted to the data's own runs, far from
+    the seeds' fits).
     """
     n = len(prob.target)
     explained, best = [], []
+    surrogates = {k: (v.uncorrected() if isinstance(v, PairSurrogate) else v) for k, v in surrogates.items()}
     by = {name: [] for name in surrogates}
     extra = {name: [] for name, sur in surrogates.items() if isinstance(sur, PairSurrogate)}
     for s in dcfg["noise_seeds"]:
@@ -699,7 +712,7 @@ def _correct_pair(measured, tests, runs, dcfg, res, model, workers):
                     "parameters": pair["parameters"], "surrogate_gap": pair["gap"], "dem_gap": prob.gap_of(dem)})
         if k + 1 == int(dcfg["pair_corrections"]):
             break
-        new = fit(measured, tests, runs, dcfg, corrections=offsets)
+        new = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
         moved = next((c for c in new["candidates"] if c["name"] == pair["name"]), None)
         if moved is None:
             break
@@ -713,7 +726,7 @@ def _correct_pair(measured, tests, runs, dcfg, res, model, workers):
         best = min(log, key=lambda r: r["dem_gap"])
         best["kept"] = True
         name = best["pair"]
-        res = fit(measured, tests, runs, dcfg, corrections=offsets)
+        res = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
         a, b = name.split("+")
         old = next(c for c in res["candidates"] if c["name"] == name)
         psur = res["_surrogates"][name]

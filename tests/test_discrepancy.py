@@ -369,8 +369,10 @@ def test_hidden_effect_is_named_and_recovered(workspace, case):
     got = rep["parameters"][truth["parameter"]]
     assert abs(got - truth["theta"]) <= TOLERANCE[case], (got, truth["theta"])
     assert rep["gap_after"] <= 0.3 * rep["gap_before"], (rep["gap_before"], rep["gap_after"])
-    ranked = [r["name"] for r in rep["ranking"]]
-    assert sorted(ranked) == sorted(workspace["dcfg"]["candidates"])
+    singles = [r["name"] for r in rep["ranking"] if "+" not in r["name"]]
+    assert sorted(singles) == sorted(workspace["dcfg"]["candidates"])
+    pairs = [r["name"] for r in rep["ranking"] if "+" in r["name"]]
+    assert len(pairs) == math.comb(len(singles), 2)   # every pair of the library is tried
     out = workspace["root"] / case
     for f in ("report.json", "report.md", "curves.png", "features.png"):
         assert (out / f).stat().st_size > 0
