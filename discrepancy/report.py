@@ -113,10 +113,11 @@ def markdown(rep: dict) -> str:
     design = rep.get("design") or {}
     for r in design.get("rounds", []):
         L.append(f"- adaptive design, round {r['round']}: added {', '.join(r['added'])} ({r['dem_runs']} DEM runs)")
-    for c in design.get("pair_corrections", []):
-        L.append(f"- pair correction {c['correction']} ({c['pair']}): DEM gap {c['dem_gap']:.4f} at "
-                 f"{_fmt_params(c['parameters'])} (additive surrogate {c['surrogate_gap']:.4f}); refitted to "
-                 f"{_fmt_params(c.get('next_parameters', {}))}")
+    for c in design.get("corrections", []):
+        L.append(f"- correction {c['correction']} of `{c['candidate']}`: DEM gap {c['dem_gap']:.4f} at "
+                 f"{_fmt_params(c['parameters'])} (surrogate {c['surrogate_gap']:.4f})"
+                 + ("; kept" if c.get("kept") else "")
+                 + (f"; refitted to {_fmt_params(c['next_parameters'])}" if c.get("next_parameters") else ""))
     L.append(f"- verdict: {rep['verdict_note']}")
     if rep.get("pair_reasons"):
         L.append("- why no pair: " + "; ".join(rep["pair_reasons"]))

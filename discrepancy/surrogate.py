@@ -55,6 +55,33 @@ def local_weights(levels: np.ndarray, u: float, points: int = 3) -> np.ndarray:
 GRID = 41
 
 
+class LinearCorrection:
+    """A defect correction through DEM runs of a candidate: at points z_i (its fit
+    coordinates) d_i = DEM(z_i) - surrogate(z_i); the correction c + (z - z_mean) G
+    is the least-squares linear fit through the d_i with the smallest slopes (the
+    pseudo-inverse): a constant from one run, a slope along the line through two."""
+
+    def __init__(self, points):
+        z = np.array([p[0] for p in points], float)
+        d = np.array([p[1] for p in points], float)
+        self.z0 = z.mean(0)
+        self.c = d.mean(0)
+        self.g = np.linalg.pinv(z - self.z0) @ (d - self.c)          # (dim, n)
+
+    def __call__(self, *z) -> np.ndarray:
+        return self.c + (np.asarray(z, float) - self.z0) @ self.g
+
+    def on_grid(self, axes, keep) -> np.ndarray:
+        """The correction on the tensor grid of ``axes`` (one array per coordinate)."""
+        g = self.g[:, keep]
+        out = self.c[keep] - self.z0 @ g
+        for i, ax in enumerate(axes):
+            shape = [1] * len(axes) + [g.shape[1]]
+            shape[i] = len(ax)
+            out = out + (np.asarray(ax)[:, None] * g[i]).reshape(shape)
+        return out
+
+
 class GridSurrogate:
     """Curves on a tensor grid of (u, t) levels.
 
@@ -63,20 +90,30 @@ class GridSurrogate:
     :func:`features.residual_vector`, unnormalised: use ``scale`` to normalise).
     """
 
-    def __init__(self, u_levels, t_levels, values):
+    def __init__(self, u_levels, t_levels, values, corrections=None):
         self.u = np.asarray(u_levels, float)
         self.t = np.asarray(t_levels, float)
         self.values = np.asarray(values, float)
         assert self.values.shape[:2] == (len(self.u), len(self.t))
+        self.corrections = list(corrections or [])
+        self.correction = LinearCorrection(self.corrections) if self.corrections else None
 
     @property
     def bounds(self):
         return [(self.u.min(), self.u.max()), (self.t.min(), self.t.max())]
 
-    def __call__(self, u: float, t: float) -> np.ndarray:
+    def uncorrected(self) -> "GridSurrogate":
+        return GridSurrogate(self.u, self.t, self.values) if self.correction is not None else self
+
+    def interpolated(self, u: float, t: float) -> np.ndarray:
+        """Through the design runs alone (without the corrections)."""
         wu = local_weights(self.u, u)
         wt = local_weights(self.t, t)
         return np.einsum("i,j,ijk->k", wu, wt, self.values)
+
+    def __call__(self, u: float, t: float) -> np.ndarray:
+        v = self.interpolated(u, t)
+        return v if self.correction is None else v + self.correction(u, t)
 
     def fit(self, target: np.ndarray, weights: np.ndarray, fix_t: float | None = None,
             mask: np.ndarray | None = None):
@@ -101,6 +138,8 @@ class GridSurrogate:
         wt = np.array([local_weights(self.t, t) for t in tg])
         vals = self.values[:, :, keep]
         pred = np.einsum("ai,bj,ijk->abk", wu, wt, vals)
+        if self.correction is not None:
+            pred = pred + self.correction.on_grid([ug, tg], keep)
         grid_rss = (((pred - target[keep]) * weights[keep]) ** 2).sum(-1)
         a, b = np.unravel_index(int(np.argmin(grid_rss)), grid_rss.shape)
         u0, t0 = float(ug[a]), float(tg[b])
@@ -126,11 +165,8 @@ class PairSurrogate:
     S(u, ta, tb) = A(u, ta) + B(u, tb) - base(u), from the two candidates' own
     surrogates, plus their interaction I(ta, tb) where the pair was run on the
     cross grid of both designs' levels at E* x 1 (I = AB - A - B + base there),
-    plus the defect correction: at points z_i
-    where the pair was run by DEM, d_i = DEM(z_i) - A - B + base is the two
-    effects' interaction there. The correction c + (z - z_mean) G is the
-    least-squares linear fit through the d_i with the smallest slopes (the
-    pseudo-inverse): a constant from one run, a slope along the line through two.
+    plus the defect correction (:class:`LinearCorrection`) through DEM runs of
+    the pair at its fits.
     """
 
     def __init__(self, a: GridSurrogate, b: GridSurrogate, t_off_a: float, t_off_b: float, corrections=None,
@@ -143,13 +179,7 @@ class PairSurrogate:
         assert self.interaction is None or self.interaction.shape[:2] == (len(a.t), len(b.t))
         self.ta_off, self.tb_off = float(t_off_a), float(t_off_b)
         self.corrections = list(corrections or [])
-        self._c, self._g, self._z0 = None, None, None
-        if self.corrections:
-            z = np.array([c[0] for c in self.corrections], float)
-            d = np.array([c[1] for c in self.corrections], float)
-            self._z0 = z.mean(0)
-            self._c = d.mean(0)
-            self._g = np.linalg.pinv(z - self._z0) @ (d - self._c)          # (3, n)
+        self._corr = LinearCorrection(self.corrections) if self.corrections else None
 
     @property
     def bounds(self):
@@ -168,9 +198,7 @@ class PairSurrogate:
         return v
 
     def correction(self, u: float, ta: float, tb: float):
-        if self._c is None:
-            return 0.0
-        return self._c + (np.array([u, ta, tb]) - self._z0) @ self._g
+        return 0.0 if self._corr is None else self._corr(u, ta, tb)
 
     def __call__(self, u: float, ta: float, tb: float) -> np.ndarray:
         return self.additive(u, ta, tb) + self.correction(u, ta, tb)
@@ -189,12 +217,8 @@ class PairSurrogate:
         r = va[:, :, None, :] + vb[:, None, :, :] - v0[:, None, None, :] - target[keep]
         if self.interaction is not None:
             r = r + np.einsum("bj,cl,jlk->bck", wa, wb, self.interaction[:, :, keep])[None]
-        if self._c is not None:
-            # the linear correction is a sum of one term per axis
-            g = self._g[:, keep]
-            r = r + self._c[keep] - self._z0 @ g
-            r = r + (ug[:, None] * g[0])[:, None, None, :] + (ag[:, None] * g[1])[None, :, None, :] \
-                + (bg[:, None] * g[2])[None, None, :, :]
+        if self._corr is not None:
+            r = r + self._corr.on_grid([ug, ag, bg], keep)
         grid_rss = ((r * weights[keep]) ** 2).sum(-1)
         i, j, m = np.unravel_index(int(np.argmin(grid_rss)), grid_rss.shape)
         z0 = [float(ug[i]), float(ag[j]), float(bg[m])]

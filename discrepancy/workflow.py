@@ -286,6 +286,31 @@ def _theta(eff, off: float, t: float) -> float:
     return off * math.exp(t) if eff.log else t
 
 
+def _single_candidate(name, sur, prob, base, n, cv, at=None) -> dict:
+    """The fit of one effect through its surrogate (or the effect at the point ``at`` = (u, t))."""
+    eff = EFFECTS[name]
+    off = eff.theta_off(base)
+    if at is None:
+        u, t, rss = sur.fit(prob.target, prob.weights)
+    else:
+        u, t = map(float, at)
+        r = (sur(u, t) - prob.target) * prob.weights
+        rss = float(r @ r)
+    theta = _theta(eff, off, t)
+    fitted = {**base, FREE: base[FREE] * math.exp(u)}
+    return {
+        "name": name, "kind": "single", "effects": [name], "n_params": 2, "u": u, "t": t, "theta": theta,
+        "gap": float(math.sqrt(rss / n)), "score": _bic(rss, n, 2), "cv_gap": cv,
+        "parameters": {FREE: fitted[FREE], **eff.report(fitted, theta)},
+        "model_params": eff.params(fitted, theta),
+        "at_bound": _at_bound(u, sur.bounds[0]) or _at_bound(t, sur.bounds[1]),
+        "at_physical_bound": _at_physical_bound(eff, theta),
+        "bound_side": {"u": _bound_side(u, sur.bounds[0]), "t": _bound_side(t, sur.bounds[1])},
+        "corrected": len(sur.corrections),
+        "note": eff.note,
+    }
+
+
 def _pair_candidate(name, a, b, psur, prob, base, n, cv, at=None) -> dict:
     """The fit of two effects together through their additive surrogate (or the pair at
     the point ``at`` = (u, ta, tb))."""
@@ -321,7 +346,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
     """Fit the baseline, every candidate and the pairs of the best ones through their designs; rank them.
 
     ``corrections`` (pair name -> [(point, residual vector)]) are the defect
-    corrections of :func:`_correct_pair`: DEM runs of the pair minus its additive surrogate.
+    corrections of :func:`_correct`: DEM runs of the candidate minus its surrogate.
     ``noise``: the noise block of an earlier fit of the same design and seeds (the
     corrections leave it unchanged: it is taken as it is, not fitted again).
     """
@@ -362,7 +387,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
         "bound_side": {"u": _bound_side(bu, bsur.bounds[0]), "t": 0},
     }
     cands = []
-    surrogates = {}
+    surrogates, raw = {}, {}     # raw: without the defect corrections (pairs are built from them)
     t_offs = {}
     for name in dcfg["candidates"]:
         eff = EFFECTS[name]
@@ -384,23 +409,10 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
                     # additive: the effect's change of the curves, measured at E* x 1,
                     # is taken as independent of E* (the DEM verification run checks it)
                     vals[i, j] = base_rows[i] + prob.vector(pts[(name, 0.0, t, seed)]) - base_rows[i0]
-        sur = GridSurrogate(u_levels, t_levels, vals)
+        raw[name] = GridSurrogate(u_levels, t_levels, vals)
+        sur = GridSurrogate(u_levels, t_levels, vals, (corrections or {}).get(name))
         surrogates[name] = sur
-        u, t, rss = sur.fit(prob.target, prob.weights)
-        theta = _theta(eff, off, t)
-        fitted = {**base, FREE: base[FREE] * math.exp(u)}
-        mp = eff.params(fitted, theta)
-        cands.append({
-            "name": name, "kind": "single", "effects": [name], "n_params": 2, "u": u, "theta": theta,
-            "gap": float(math.sqrt(rss / n)), "score": _bic(rss, n, 2),
-            "cv_gap": cv_gap(sur),
-            "parameters": {FREE: fitted[FREE], **eff.report(fitted, theta)},
-            "model_params": mp,
-            "at_bound": _at_bound(u, sur.bounds[0]) or _at_bound(t, sur.bounds[1]),
-            "at_physical_bound": _at_physical_bound(eff, theta),
-            "bound_side": {"u": _bound_side(u, sur.bounds[0]), "t": _bound_side(t, sur.bounds[1])},
-            "note": eff.note,
-        })
+        cands.append(_single_candidate(name, sur, prob, base, n, cv_gap(sur)))
     # pairs of the best candidates: two effects' changes added (k = 3 in the BIC)
     top = [c["name"] for c in sorted(cands, key=lambda c: c["score"])][: int(dcfg["pair_top"])]
     for a, b in itertools.combinations(top, 2):
@@ -408,7 +420,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
         name = pair_name(a, b)
         inter = None
         if name in dcfg.get("pair_factorial", []):
-            sa, sb = surrogates[a], surrogates[b]
+            sa, sb = raw[a], raw[b]
             i0 = list(u_levels).index(0.0)
             inter = np.zeros((len(sa.t), len(sb.t), n))
             for j, ta in enumerate(sa.t):
@@ -417,8 +429,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
                         continue
                     both = prob.vector(pts[(_cross_group(name, tb), 0.0, round(float(ta), 12), seed)])
                     inter[j, m] = both - sa.values[i0, j] - sb.values[i0, m] + base_rows[i0]
-        psur = PairSurrogate(surrogates[a], surrogates[b], t_offs[a], t_offs[b],
-                             (corrections or {}).get(name), inter)
+        psur = PairSurrogate(raw[a], raw[b], t_offs[a], t_offs[b], (corrections or {}).get(name), inter)
         surrogates[name] = psur
         cands.append(_pair_candidate(name, a, b, psur, prob, base, n, cv_gap(psur)))
     cands.sort(key=lambda c: c["score"])
@@ -657,85 +668,110 @@ def fit_adaptive(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: 
         d = nxt
         res = fit(measured, tests, pd.concat([runs, *added], ignore_index=True), d)
     corrections = []
-    if model is not None and int(dcfg["pair_corrections"]) > 0:
-        res, corr_runs, corrections = _correct_pair(measured, tests, pd.concat([runs, *added], ignore_index=True),
+    if model is not None and int(dcfg["corrections"]) > 0:
+        res, corr_runs, corrections = _correct(measured, tests, pd.concat([runs, *added], ignore_index=True),
                                                     d, res, model, workers)
         added += corr_runs
     res.pop("_surrogates", None)
     res["design"] = {"free_levels": d["free_levels"], "factorial_candidates": d.get("factorial_candidates", []),
                      "effect_levels": {n: d["effects"][n]["levels"] for n in d["candidates"]},
                      "pair_factorial": d.get("pair_factorial", []),
-                     "rounds": rounds, "pair_corrections": corrections}
+                     "rounds": rounds, "corrections": corrections}
     extra = pd.concat(added, ignore_index=True) if added else runs.iloc[:0].copy()
     return res, extra
 
 
-def _correct_pair(measured, tests, runs, dcfg, res, model, workers):
-    """Defect correction of the best pair: run it by DEM at its fit, add the
-    difference to its additive surrogate, fit again (``pair_corrections`` DEM
-    runs at most, or until the fit stops moving); the pair is then the run
-    point with the smallest DEM gap.
+def _leader(res: dict, kind: str):
+    return next((c for c in res["candidates"] if c.get("kind") == kind and not c.get("degenerate")), None)
 
-    The additive surrogate takes two effects as independent; the runs at the
-    fits show how far they are not, there, and the next fit sees it. A
-    400-particle specimen's curves are not smooth in its parameters, so the
-    fits need not converge: of the points run, the best by DEM is kept (every
-    one of them is a DEM run, and the verification runs it again). Returns the
-    fit, the runs (tables) and one record per correction.
+
+def _point(c: dict) -> list[float]:
+    """A candidate's fit coordinates: (u, t) or (u, ta, tb)."""
+    return [float(c["u"]), *np.atleast_1d(c["t"]).astype(float).tolist()]
+
+
+def _correct(measured, tests, runs, dcfg, res, model, workers):
+    """Defect corrections of the best single effect and of the best pair: run each by
+    DEM at its fit, add the difference from its surrogate to it, fit again
+    (``corrections`` DEM runs each at most, or until the fit stops moving);
+    each is then the run point with the smallest DEM gap.
+
+    The surrogates are interpolations (and, for a pair, a sum of two effects'
+    changes); the runs at the fits show how far off they are there, and the next
+    fit sees it. Both contenders get the same number of runs, so a pair does not
+    win on a better-refined fit alone. A 400-particle specimen's curves are not
+    smooth in its parameters, so the fits need not converge: of the points run,
+    the best by DEM is kept (every one of them is a DEM run, and the
+    verification runs it again). Returns the fit, the runs (tables) and one
+    record per correction.
     """
     seed = int(dcfg["seed"])
     base = _base(dcfg)
-    offsets, tables, log = {}, [], []
+    offsets, tables, log, kept_all = {}, [], [], {}
     s3s = sorted(set(float(v) for v in tests.values()))
-    pair, prob = None, None
-    for k in range(int(dcfg["pair_corrections"])):
-        pair = next((c for c in res["candidates"] if c["kind"] == "pair" and not c["degenerate"]), None)
-        if pair is None or (log and pair["name"] != log[0]["pair"]):
-            break  # no pair, or another one leads now: the corrections so far are of the first
-        group = f"pair_correction{k + 1}"
-        jobs = [{"group": group, "effect": pair["name"], "u": pair["u"], "t": 0.0,
-                 "theta": pair["theta"], "seed": seed, "sigma3_kPa": s3, "params": pair["model_params"]}
-                for s3 in s3s]
-        t = runs_table(jobs, model.run_many(jobs, workers))
-        t["run"] += 900000 + 1000 * k
-        prob_old = Problem(measured, tests, runs, dcfg)
-        runs = pd.concat([runs, t], ignore_index=True)
-        tables.append(t)
-        prob = Problem(measured, tests, runs, dcfg)
-        if len(prob.grid) != len(prob_old.grid) or not np.allclose(prob.grid, prob_old.grid):
-            break  # a shorter run changed the comparison grid: the old surrogate no longer applies
-        psur = res["_surrogates"][pair["name"]]
-        z = [pair["u"], *pair["t"]]
-        dem = prob.vector({float(s): g for s, g in t.groupby("sigma3_kPa")})
-        offsets.setdefault(pair["name"], []).append((z, dem - psur.additive(*z)))
-        log.append({"pair": pair["name"], "correction": k + 1, "group": group, "point": z,
-                    "parameters": pair["parameters"], "surrogate_gap": pair["gap"], "dem_gap": prob.gap_of(dem)})
-        if k + 1 == int(dcfg["pair_corrections"]):
-            break
-        new = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
-        moved = next((c for c in new["candidates"] if c["name"] == pair["name"]), None)
-        if moved is None:
-            break
-        res = new
-        widths = [hi - lo for lo, hi in psur.bounds]
-        step = max(abs(a - b) / w for a, b, w in zip([moved["u"], *moved["t"]], z, widths) if w > 0)
-        log[-1]["next_parameters"] = moved["parameters"]
-        if step < 0.02:
-            break
-    if log:
-        best = min(log, key=lambda r: r["dem_gap"])
-        best["kept"] = True
-        name = best["pair"]
-        res = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
-        a, b = name.split("+")
-        old = next(c for c in res["candidates"] if c["name"] == name)
-        psur = res["_surrogates"][name]
-        kept = _pair_candidate(name, a, b, psur, Problem(measured, tests, runs, dcfg), base,
-                               int(res["n_residuals"]), old["cv_gap"], at=best["point"])
-        kept["kept_correction"] = best["correction"]
-        kept["delta_score_vs_baseline"] = kept["score"] - res["baseline"]["score"]
-        res["candidates"] = sorted([kept if c["name"] == name else c for c in res["candidates"]],
-                                   key=lambda c: c["score"])
+    for kind in ("single", "pair"):
+        first = _leader(res, kind)
+        if first is None:
+            continue
+        name = first["name"]
+        mine = []
+        for k in range(int(dcfg["corrections"])):
+            cand = next((c for c in res["candidates"] if c["name"] == name), None)
+            if cand is None or (kind == "pair" and cand.get("degenerate")):
+                break
+            group = f"correction:{name}:{k + 1}"
+            jobs = [{"group": group, "effect": name, "u": cand["u"], "t": 0.0, "theta": cand["theta"],
+                     "seed": seed, "sigma3_kPa": s3, "params": cand["model_params"]} for s3 in s3s]
+            t = runs_table(jobs, model.run_many(jobs, workers))
+            t["run"] += 900000 + 1000 * len(log)
+            prob_old = Problem(measured, tests, runs, dcfg)
+            runs = pd.concat([runs, t], ignore_index=True)
+            tables.append(t)
+            prob = Problem(measured, tests, runs, dcfg)
+            if len(prob.grid) != len(prob_old.grid) or not np.allclose(prob.grid, prob_old.grid):
+                break  # a shorter run changed the comparison grid: the old surrogates no longer apply
+            sur = res["_surrogates"][name]
+            z = _point(cand)
+            dem = prob.vector({float(s): g for s, g in t.groupby("sigma3_kPa")})
+            uncorrected = sur.additive(*z) if isinstance(sur, PairSurrogate) else sur.interpolated(*z)
+            offsets.setdefault(name, []).append((z, dem - uncorrected))
+            rec = {"candidate": name, "pair": name if kind == "pair" else None, "correction": k + 1,
+                   "group": group, "point": z, "parameters": cand["parameters"],
+                   "surrogate_gap": cand["gap"], "dem_gap": prob.gap_of(dem)}
+            log.append(rec)
+            mine.append(rec)
+            if k + 1 == int(dcfg["corrections"]):
+                break
+            new = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
+            moved = next((c for c in new["candidates"] if c["name"] == name), None)
+            if moved is None:
+                break
+            res = new
+            widths = [hi - lo for lo, hi in sur.bounds]
+            step = max(abs(a - b) / w for a, b, w in zip(_point(moved), z, widths) if w > 0)
+            rec["next_parameters"] = moved["parameters"]
+            if step < 0.02:
+                break
+        if mine:
+            best = min(mine, key=lambda r: r["dem_gap"])
+            best["kept"] = True
+            res = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
+            old = next(c for c in res["candidates"] if c["name"] == name)
+            sur = res["_surrogates"][name]
+            prob = Problem(measured, tests, runs, dcfg)
+            n = int(res["n_residuals"])
+            if kind == "pair":
+                a, b = name.split("+")
+                kept = _pair_candidate(name, a, b, sur, prob, base, n, old["cv_gap"], at=best["point"])
+            else:
+                kept = _single_candidate(name, sur, prob, base, n, old["cv_gap"], at=best["point"])
+            kept["kept_correction"] = best["correction"]
+            kept["delta_score_vs_baseline"] = kept["score"] - res["baseline"]["score"]
+            res["candidates"] = sorted([kept if c["name"] == name else c for c in res["candidates"]],
+                                       key=lambda c: c["score"])
+            kept_all[name] = kept
+    # the pair's refits moved the single's fit off its kept point again: both stay as kept
+    res["candidates"] = sorted([kept_all.get(c["name"], c) for c in res["candidates"]], key=lambda c: c["score"])
     return res, tables, log
 
 

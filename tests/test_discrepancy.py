@@ -245,8 +245,10 @@ def test_a_pair_of_effects_is_named_and_its_interaction_corrected(tmp_path):
     assert rep["parameters"]["effective_modulus_Pa"] == pytest.approx(2.6e8, rel=0.15)
     single = next(r for r in rep["ranking"] if "+" not in r["name"] and r["gap_dem"] is not None)
     assert rep["gap_after"] < 0.5 * single["gap_dem"], (rep["gap_after"], single)
-    assert rep["design"]["pair_corrections"], rep["design"]
-    assert "pair correction 1" in (tmp_path / "pair" / "report.md").read_text()
+    corr = rep["design"]["corrections"]
+    assert {c["candidate"] for c in corr} == {"rolling_resistance+packing", single["name"]}, corr
+    assert sum(c.get("kept", False) for c in corr) == 2
+    assert "correction 1 of `rolling_resistance+packing`" in (tmp_path / "pair" / "report.md").read_text()
 
 
 def _packing_model(e_max=0.85, e_min=0.70):

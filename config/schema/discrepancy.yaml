@@ -299,17 +299,18 @@ properties:
           (three parameters with E*, k = 3 in the BIC); the best pair is run by DEM and named only
           when it beats the best single effect by the DEM BIC and what its second effect explains
           is more than none_factor x what a second effect explains on the noise seeds (0 or 1 = no pairs).
-      pair_corrections:
+      corrections:
         type: integer
         minimum: 0
         maximum: 8
         default: 4
         description: >-
-          DEM runs of the best pair at its fits (defect corrections): each run's difference from the
-          pair's additive surrogate (the two effects' interaction there) is added to it as a linear
-          correction through the runs so far, and it is fitted again, up to this many runs or until
-          the fit moves by less than 2 % of its box; the pair is then the run point with the smallest
-          DEM gap (0 = the additive fit only).
+          DEM runs of the best single effect and of the best pair at their fits (defect
+          corrections): each run's difference from the candidate's surrogate is added to it as a
+          linear correction through its runs so far, and it is fitted again, up to this many runs
+          each or until the fit moves by less than 2 % of its box; each is then its run point with
+          the smallest DEM gap (0 = the surrogate fits only). Both contenders get the same runs, so
+          a pair does not win on a better-refined fit alone.
       none_factor:
         type: number
         minimum: 1
