@@ -672,6 +672,10 @@ def fit_adaptive(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: 
         res, corr_runs, corrections = _correct(measured, tests, pd.concat([runs, *added], ignore_index=True),
                                                     d, res, model, workers)
         added += corr_runs
+    if model is not None:
+        res, null_runs = _pair_null(measured, tests, pd.concat([runs, *added], ignore_index=True), d, res,
+                                    model, workers)
+        added += null_runs
     res.pop("_surrogates", None)
     res["design"] = {"free_levels": d["free_levels"], "factorial_candidates": d.get("factorial_candidates", []),
                      "effect_levels": {n: d["effects"][n]["levels"] for n in d["candidates"]},
@@ -775,6 +779,45 @@ def _correct(measured, tests, runs, dcfg, res, model, workers):
     return res, tables, log
 
 
+def _pair_null(measured, tests, runs, dcfg, res, model, workers):
+    """What a second effect explains where only the first is present.
+
+    When the best pair beats the best single effect by the surrogate BIC, the
+    single effect is run at its fit at the noise seeds' packings: data in which
+    that effect alone is present, with the packing noise it has there (a strong
+    effect's curves scatter more between packings than the baseline's). The
+    single effect and the pair (both without the data's corrections) are fitted
+    to each; sqrt(gap_single^2 - gap_pair^2) is what the second effect explains
+    there, and its RMS (``noise.pair_null``) is the reference that the pair's
+    second effect must exceed ``none_factor`` times.
+    """
+    single, pair = _leader(res, "single"), _leader(res, "pair")
+    if single is None or pair is None or pair["score"] >= single["score"]:
+        return res, []
+    group = f"null:{single['name']}"
+    jobs = [{"group": group, "effect": single["name"], "u": single["u"], "t": 0.0, "theta": single["theta"],
+             "seed": int(s), "sigma3_kPa": float(s3), "params": single["model_params"]}
+            for s in dcfg["noise_seeds"] for s3 in sorted(set(float(v) for v in tests.values()))]
+    t = runs_table(jobs, model.run_many(jobs, workers))
+    t["run"] += 800000
+    prob = Problem(measured, tests, runs, dcfg)
+    if not np.allclose(Problem(measured, tests, pd.concat([runs, t], ignore_index=True), dcfg).grid, prob.grid):
+        return res, [t]  # a shorter run changed the grid: no reference (the seeds' one applies)
+    n = len(prob.target)
+    sur1 = res["_surrogates"][single["name"]].uncorrected()
+    sur2 = res["_surrogates"][pair["name"]].uncorrected()
+    extra = []
+    for seed, g in t.groupby("seed", sort=False):
+        target = prob.vector({float(s3): d for s3, d in g.groupby("sigma3_kPa")})
+        g1 = math.sqrt(sur1.fit(target, prob.weights)[-1] / n)
+        g2 = math.sqrt(sur2.fit(target, prob.weights)[-1] / n)
+        extra.append(math.sqrt(max(0.0, g1 ** 2 - g2 ** 2)))
+    res["noise"] = {**res["noise"], "pair_null": {
+        "single": single["name"], "pair": pair["name"], "seeds": [int(v) for v in dcfg["noise_seeds"]],
+        "extra": extra, "extra_rms": float(np.sqrt(np.mean(np.square(extra))))}}
+    return res, [t]
+
+
 # -------------------------------------------------------------- verification
 def verify_jobs(fitres: dict, dcfg: dict) -> list[dict]:
     """DEM runs at the fitted parameters: the baseline, the best single effect and its
@@ -848,11 +891,17 @@ def _pair_reasons(order: list[dict], evals: dict, dem_score: dict, fitres: dict,
                        f"{single['name']} alone")
     g1, g2 = evals[single["name"]]["gap"], evals[pair["name"]]["gap"]
     extra = math.sqrt(max(0.0, g1 ** 2 - g2 ** 2))
-    null = float(fitres["noise"].get("null_extra_rms_by", {}).get(pair["name"], 0.0))
+    ref = fitres["noise"].get("pair_null") or {}
+    if ref.get("pair") == pair["name"] and ref.get("single") == single["name"]:
+        null = float(ref["extra_rms"])
+        where = f"on {single['name']}'s own curves at the noise seeds' packings (where it alone is present)"
+    else:
+        null = float(fitres["noise"].get("null_extra_rms_by", {}).get(pair["name"], 0.0))
+        where = "on the noise seeds' own curves"
     if extra <= dcfg["none_factor"] * null:
         reasons.append(f"what the pair {pair['name']} explains beyond {single['name']} alone by DEM, "
-                       f"{extra:.4f}, is within {dcfg['none_factor']} x the {null:.4f} (RMS) that a second "
-                       "effect explains on the noise seeds' own curves")
+                       f"{extra:.4f}, is within {dcfg['none_factor']} x the {null:.4f} (RMS) that the second "
+                       f"effect explains {where}")
     return reasons
 
 
