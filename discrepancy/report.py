@@ -119,6 +119,11 @@ def markdown(rep: dict) -> str:
                  + ("; kept" if c.get("kept") else "")
                  + (f"; refitted to {_fmt_params(c['next_parameters'])}" if c.get("next_parameters") else ""))
     L.append(f"- verdict: {rep['verdict_note']}")
+    pn = nz.get("pair_null")
+    if pn:
+        L.append(f"- second effect where only `{pn['single']}` is present (its fit at the noise seeds' packings): "
+                 f"`{pn['pair']}` explains {', '.join(format(v, '.4f') for v in pn['extra'])} beyond it "
+                 f"(RMS {pn['extra_rms']:.4f}); a pair is named only beyond {rep['none_factor']} x that")
     if rep.get("pair_reasons"):
         L.append("- why no pair: " + "; ".join(rep["pair_reasons"]))
     if rep["none_reasons"]:

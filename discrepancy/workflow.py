@@ -876,8 +876,9 @@ def _pair_reasons(order: list[dict], evals: dict, dem_score: dict, fitres: dict,
 
     A pair is named only when its DEM run beats the best single effect's by the
     BIC (the third parameter pays ln n) and the gap its second effect explains
-    beyond the better single one, sqrt(gap_single^2 - gap_pair^2), is more than
-    none_factor x what a second effect explains on the noise seeds' curves.
+    beyond the single one, sqrt(gap_single^2 - gap_pair^2), is more than
+    none_factor x what a second effect explains where only the single one is
+    present, and more than the noise floor.
     """
     if not order or order[0].get("kind") != "pair" or order[0]["name"] not in evals:
         return []
@@ -902,6 +903,13 @@ def _pair_reasons(order: list[dict], evals: dict, dem_score: dict, fitres: dict,
         reasons.append(f"what the pair {pair['name']} explains beyond {single['name']} alone by DEM, "
                        f"{extra:.4f}, is within {dcfg['none_factor']} x the {null:.4f} (RMS) that the second "
                        f"effect explains {where}")
+    floor = float(fitres["noise"]["floor"])
+    if extra <= floor:
+        # another packing alone moves the gap by about the floor: a second parameter that explains
+        # less than that beyond the first may be fitting the data's packing, not an effect
+        reasons.append(f"what the pair {pair['name']} explains beyond {single['name']} alone by DEM, "
+                       f"{extra:.4f}, is within the noise floor {floor:.4f} (the gap another packing "
+                       "alone makes)")
     return reasons
 
 
