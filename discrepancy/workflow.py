@@ -564,14 +564,17 @@ def extend_design(fitres: dict, dcfg: dict) -> dict | None:
         # the leader's interaction with E* is resolved: its levels at every E* level
         d["factorial_candidates"] = list(d.get("factorial_candidates", [])) + [lead]
         changed.append(f"{lead} at every E* level")
-    leaders = [fitres["baseline"]] + fitres["candidates"][: int(dcfg["adaptive_top"])]
+    pairs = [c for c in fitres["candidates"] if c.get("kind") == "pair" and not c.get("degenerate")]
+    # the best singles and the best pair (pairs alone would crowd the singles out of the top)
+    top = singles[: int(dcfg["adaptive_top"])] + pairs[:1]
+    leaders = [fitres["baseline"]] + top
     sides_u = {c["bound_side"]["u"] for c in leaders} - {0}
     for side in sorted(sides_u):
         new = math.exp(_next_level(np.log(d["free_levels"]), side, log=False))
         d["free_levels"] = sorted(d["free_levels"] + [new])
         changed.append(f"E* x {new:.4g}")
     extended = set()
-    for c in fitres["candidates"][: int(dcfg["adaptive_top"])]:
+    for c in top:
         # a pair's two parameters sit on the boxes of its two effects' own designs
         for name, key in zip(c.get("effects", [c["name"]]), ("t", "t2")):
             side = c["bound_side"][key]
@@ -589,7 +592,6 @@ def extend_design(fitres: dict, dcfg: dict) -> dict | None:
             level = _config_level(eff, off, theta)
             d["effects"][name]["levels"] = list(d["effects"][name]["levels"]) + [float(level)]
             changed.append(f"{name} {eff.parameter} = {theta:.4g}")
-    pairs = [c for c in fitres["candidates"] if c.get("kind") == "pair" and not c.get("degenerate")]
     if pairs and pairs[0]["score"] < singles[0]["score"] and pairs[0]["name"] not in d.get("pair_factorial", []):
         # the leading pair beats every single effect through its additive surrogate: its two
         # effects' interaction is run on the cross grid of their levels (at E* x 1)
