@@ -343,6 +343,10 @@ def workspace(engine, tmp_path_factory):
     # CI budget: one adaptive round (the leader at every E*, levels beyond a bound); the
     # refinement at the fit of round 2 is tested on the analytic model above
     d["adaptive_rounds"] = 1
+    # CI budget: single effects only, one DEM correction of the best one; pairs (the cross grid,
+    # their corrections and their null runs) are tested on the analytic model above
+    d["pair_top"] = 0
+    d["corrections"] = 1
     root = tmp_path_factory.mktemp("discrepancy")
     return {"dcfg": d, "root": root, "model": W.DemModel(d["preset"], cache), "reports": {}}
 
@@ -373,8 +377,7 @@ def test_hidden_effect_is_named_and_recovered(workspace, case):
     assert rep["gap_after"] <= 0.3 * rep["gap_before"], (rep["gap_before"], rep["gap_after"])
     singles = [r["name"] for r in rep["ranking"] if "+" not in r["name"]]
     assert sorted(singles) == sorted(workspace["dcfg"]["candidates"])
-    pairs = [r["name"] for r in rep["ranking"] if "+" in r["name"]]
-    assert len(pairs) == math.comb(len(singles), 2)   # every pair of the library is tried
+    assert not [r["name"] for r in rep["ranking"] if "+" in r["name"]]   # pair_top 0: no pairs
     out = workspace["root"] / case
     for f in ("report.json", "report.md", "curves.png", "features.png"):
         assert (out / f).stat().st_size > 0
