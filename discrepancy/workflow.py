@@ -318,7 +318,8 @@ def _pair_candidate(name, a, b, psur, prob, base, n, cv, at=None) -> dict:
         u, ta, tb, rss = psur.fit(prob.target, prob.weights)
     else:
         u, ta, tb = map(float, at)
-        rss = float(((psur(u, ta, tb) - prob.target) * prob.weights) @ ((psur(u, ta, tb) - prob.target) * prob.weights))
+        r = (psur(u, ta, tb) - prob.target) * prob.weights
+        rss = float(r @ r)
     ea, eb = EFFECTS[a], EFFECTS[b]
     tha, thb = _theta(ea, ea.theta_off(base), ta), _theta(eb, eb.theta_off(base), tb)
     fitted = {**base, FREE: base[FREE] * math.exp(u)}
@@ -394,7 +395,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
         off = eff.theta_off(base)
         t_levels = []
         for theta in design_levels(eff, base, dcfg["effects"][name]["levels"]):
-            t_levels.append(round(math.log(theta / off), 12) if eff.log else round(float(theta), 12))
+            t_levels.append(_t_of(eff, off, theta))
         t_off = 0.0 if eff.log else round(float(off), 12)
         t_offs[name] = t_off
         vals = np.empty((len(u_levels), len(t_levels), n))
