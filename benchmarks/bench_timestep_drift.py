@@ -6,8 +6,9 @@ k = max(kn, ks) of the smallest grain's wall contact (kn = pi r_min E*).
 A bed of a few hundred grains of the paper's grading (Ottawa F65 x 25, fines
 truncated) is settled under gravity in a box with local damping, then made
 conservative (no friction, no rolling resistance, no damping: pfc/linear is then
-a set of linear springs), agitated with random velocities and run for a number
-of steps with velocity Verlet. The total energy
+a set of linear springs), agitated with random velocities and run with velocity
+Verlet for the same simulated time at every timestep tried (the same bed for
+each: settled once at the rule's timestep, deterministically). The total energy
 
     E = kinetic + rotational + m g z + sum over contacts of kn delta^2 / 2
 
@@ -52,7 +53,7 @@ fix m2 all property/global stiffnessRatio peratomtypepair 2 {kratio} {kratio} {k
 fix m3 all property/global coefficientFriction peratomtypepair 2 {mu} {mu} {mu} {mu}
 pair_style      gran model pfc/linear tangential history
 pair_coeff      * *
-timestep        {dt}
+timestep        {settle_dt}
 fix wz  all wall/gran model pfc/linear tangential history primitive type 2 zplane 0.0
 fix wx0 all wall/gran model pfc/linear tangential history primitive type 2 xplane {lo}
 fix wx1 all wall/gran model pfc/linear tangential history primitive type 2 xplane {hi}
@@ -66,6 +67,7 @@ compute         pl all pair/gran/local delta force_normal
 run             {settle}
 # conservative from here: no friction, no damping; agitate
 unfix           damp
+timestep        {dt}
 fix m3 all property/global coefficientFriction peratomtypepair 2 0 0 0 0
 include         agitate.in
 compute         erot all erotate/sphere
@@ -119,7 +121,7 @@ def bed(n: int, seed: int):
 
 
 def run(dt: float, d, sites, width, top, kratio, e_star, rho, steps, settle, every, workdir: Path,
-        engine: Path = ENGINE) -> dict:
+        engine: Path = ENGINE, settle_dt: float | None = None) -> dict:
     workdir.mkdir(parents=True, exist_ok=True)
     lines = []
     for i, (x, p) in enumerate(zip(d, sites), start=1):
@@ -130,7 +132,7 @@ def run(dt: float, d, sites, width, top, kratio, e_star, rho, steps, settle, eve
     (workdir / "agitate.in").write_text("".join(
         f"set atom {i} vx {a:.15g} vy {b:.15g} vz {c:.15g}\n" for i, (a, b, c) in enumerate(v, start=1)))
     deck = DECK.format(lo=-width / 2, hi=width / 2, top=top, skin=0.2 * d.min(), E=e_star, kratio=kratio, mu=0.5,
-                       dt=dt, settle=settle, every=every, steps=steps)
+                       dt=dt, settle_dt=settle_dt or dt, settle=settle, every=every, steps=steps)
     (workdir / "in.drift").write_text(deck)
     p = subprocess.run([str(engine), "-in", "in.drift", "-log", "log.drift"], cwd=workdir, capture_output=True,
                        text=True, errors="replace")
@@ -146,7 +148,7 @@ def run(dt: float, d, sites, width, top, kratio, e_star, rho, steps, settle, eve
             except ValueError:
                 pass
     rows = np.array(rows)
-    rows = rows[rows[:, 0] >= settle]
+    rows = rows[rows[:, 0] >= settle]  # LIGGGHTS counts steps on across the timestep change
     el = np.array([pair_spring_energy(workdir / f"pair_{int(s)}.dump")
                    + wall_spring_energy(workdir / f"atoms_{int(s)}.dump", width / 2, e_star) for s in rows[:, 0]])
     total = rows[:, 1] + rows[:, 2] + rows[:, 3] + el
@@ -159,10 +161,13 @@ def run(dt: float, d, sites, width, top, kratio, e_star, rho, steps, settle, eve
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--particles", type=int, default=400)
-    ap.add_argument("--steps", type=int, default=20000)
+    ap.add_argument("--steps", type=int, default=20000,
+                    help="conservative steps at the rule's dt; the other timesteps run the same simulated time")
     ap.add_argument("--settle-time", type=float, default=0.25, help="settling time (s) under local damping")
-    ap.add_argument("--every", type=int, default=1000)
+    ap.add_argument("--every", type=int, default=500)
     ap.add_argument("--engine", type=Path, default=ENGINE)
+    ap.add_argument("--fractions", type=float, nargs="*", default=[0.5],
+                    help="larger timestep fractions to try beside the configured one")
     args = ap.parse_args()
     cfg = burrow_config.load()
     c = cfg["contact"]
@@ -174,15 +179,20 @@ def main() -> None:
     cases = [
         (f"rule, fraction {frac:g}", contact.timestep(frac, r_min, rho, e_star, kratio)),
         (f"old rule (kn(r_max), m_min), fraction {frac:g}", frac * math.sqrt(m_min / contact.kn_wall(r_max, e_star))),
-        ("rule, fraction 0.5", contact.timestep(0.5, r_min, rho, e_star, kratio)),
-    ]
+    ] + [(f"rule, fraction {f:g}", contact.timestep(f, r_min, rho, e_star, kratio)) for f in args.fractions]
     print(f"{args.particles} grains, d = {2e3 * r_min:.3g}..{2e3 * r_max:.3g} mm, kratio = {kratio:g}, "
-          f"{args.steps} conservative steps after {args.settle_time:g} s of settling")
+          f"{args.settle_time:g} s of settling")
+    # One settled bed for every timestep: settled at the rule's own dt (deterministic, serial),
+    # then agitated and run for the same simulated time at each dt.
+    dt0 = cases[0][1]
+    settle = int(round(args.settle_time / dt0 / args.every)) * args.every
+    sim_time = args.steps * dt0
+    print(f"every timestep: the same bed, settled at dt = {dt0:.4g} s, then {1e3 * sim_time:.3g} ms conservative")
     with tempfile.TemporaryDirectory(prefix="drift-") as tmp:
         for i, (name, dt) in enumerate(cases):
-            settle = int(round(args.settle_time / dt / args.every)) * args.every
-            res = run(dt, d, sites, width, top * 3, kratio, e_star, rho, args.steps, settle, args.every,
-                      Path(tmp) / str(i), args.engine)
+            steps = max(1, int(round(sim_time / dt / args.every))) * args.every
+            res = run(dt, d, sites, width, top * 3, kratio, e_star, rho, steps, settle, args.every,
+                      Path(tmp) / str(i), args.engine, settle_dt=dt0)
             print(f"{name:45s} dt = {dt:.4g} s: energy drift {100 * res['drift_rel_agitation']:+.3g} % "
                   f"of the agitation energy (max deviation {100 * res['max_dev_rel_agitation']:.3g} %)")
 

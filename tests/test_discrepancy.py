@@ -409,9 +409,12 @@ def test_snakemake_interface(workspace, tmp_path):
     data = tmp_path / "synthetic_null_smk.csv"
     shutil.copyfile(csv, data)
     # --rerun-triggers mtime: a change of the engine rule's metadata alone must not rebuild it here
+    # the fixture's CI budget settings, so that every DEM run is one the fixture made (cached)
+    d = workspace["dcfg"]
+    budget = ", ".join(f"{k}: {json.dumps(d[k])}"
+                       for k in ("cache_root", "verify_runner_up", "adaptive_rounds", "pair_top", "corrections"))
     smk = [sys.executable, "-m", "snakemake", "--cores", str(WORKERS), "discrepancy", "--rerun-triggers", "mtime",
-           "--config", f"measured={data}", f"discrepancy={{cache_root: {workspace['dcfg']['cache_root']}}}",
-           f"results_root={tmp_path / 'results'}"]
+           "--config", f"measured={data}", f"discrepancy={{{budget}}}", f"results_root={tmp_path / 'results'}"]
     dry = subprocess.run(smk + ["-n"], cwd=REPO, capture_output=True, text=True)
     assert dry.returncode == 0, dry.stdout + dry.stderr
     if "rule engine:" in dry.stdout:
@@ -422,8 +425,8 @@ def test_snakemake_interface(workspace, tmp_path):
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     smk_rep = json.loads((out / "report.json").read_text())
     assert smk_rep["named_effect"] == rep["named_effect"]
-    # the runner-up is verified there (default settings), so only the verdict and the baseline gap must agree
     assert smk_rep["gap_before"] == pytest.approx(rep["gap_before"], rel=1e-6)
+    assert smk_rep["gap_after"] == pytest.approx(rep["gap_after"], rel=1e-6)
     shutil.rmtree(out, ignore_errors=True)
 
 
