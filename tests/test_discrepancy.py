@@ -4,12 +4,13 @@ Fast unit tests first (no engine). The engine tests run the real triaxial DEM
 model at the quick preset: discrepancy.make_synthetic makes three datasets
 (rolling resistance hidden, a change of friction hidden, and the baseline
 itself), each with measurement noise; the workflow is then given each with the
-effect off. All three share one design of DEM runs (cached by parameters), so
-the module costs the design once (34 runs at 2 confining stresses), the 6
-synthetic runs and up to 12 verification runs. Measured uncached: 9 min 18 s
-with one DEM run at a time on a busy 2-core machine (BURROW_DISCREPANCY_WORKERS=1);
-CI runs two at a time. Set BURROW_DISCREPANCY_CACHE to a folder to keep the DEM
-cache between sessions (the snakemake test then reuses it).
+effect off. All three share one design of DEM runs (cached by parameters), at 2
+confining stresses, so the module costs the design once, the 6 synthetic runs and
+the verification runs. Measured uncached on 2026-12-16, two DEM runs at a time on
+this 2-core machine: 122 triaxial runs, 1,117 s for the three workflow tests; the
+snakemake test then took 81 s, every DEM run a cache hit. BURROW_DISCREPANCY_WORKERS=1
+runs one at a time. Set BURROW_DISCREPANCY_CACHE to a folder to keep the DEM cache
+between sessions (the snakemake test then reuses it).
 """
 from __future__ import annotations
 
