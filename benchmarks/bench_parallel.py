@@ -21,12 +21,11 @@ given, so that the stages see the bed's own configuration.
 
     python benchmarks/bench_parallel.py --work /work/bref --bed refined --scale paper \
         --set sample.particles=13800 --set sample.chamber_diameter_m=0.15 \
-        --set sample.deposition_friction_deg=7 --radius 0.04 --coarse 3 --duration 0.02
+        --set sample.deposition_friction_deg=7 --radius 0.04 --coarse 3 --duration 0.05 --window 0.002
 """
 from __future__ import annotations
 
 import argparse
-import csv
 import shutil
 import sys
 import threading
@@ -34,25 +33,12 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_refinement as bref  # noqa: E402  (the same config and smoothing)
 
 from meshes import build as mesh_build  # noqa: E402
 from study_runs import stages  # noqa: E402
-
-
-def _sets(items: list[str]) -> dict:
-    sets: dict = {}
-    for item in items:
-        key, _, val = item.partition("=")
-        d = sets
-        *head, last = key.split(".")
-        for k in head:
-            d = d.setdefault(k, {})
-        d[last] = yaml.safe_load(val)
-    return sets
 
 
 def _penetration(cfg: dict, case: str, out: Path, bed: Path, meshes: Path, ranks: int) -> tuple[float, Path]:
@@ -67,22 +53,13 @@ def _penetration(cfg: dict, case: str, out: Path, bed: Path, meshes: Path, ranks
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--work", required=True, help="bench_refinement's work folder")
-    ap.add_argument("--bed", default="refined", choices=("uniform", "refined"))
-    ap.add_argument("--scale", default="quick")
-    ap.add_argument("--set", action="append", default=[])
-    ap.add_argument("--radius", type=float, default=0.05)
-    ap.add_argument("--coarse", type=float, default=2.0)
-    ap.add_argument("--duration", type=float, default=0.02, help="penetration time (s)")
-    ap.add_argument("--window", type=float, default=0.005, help="q_c smoothing window (m of depth)")
+    bref.add_bed_arguments(ap)
+    ap.add_argument("--duration", type=float, default=0.05, help="penetration time (s)")
+    ap.add_argument("--window", type=float, default=0.002, help="q_c smoothing window (m of depth)")
     ap.add_argument("--csv", default=None)
     args = ap.parse_args(argv)
-    refinement = {"refinement_radius_m": args.radius, "coarse_factor": args.coarse} if args.bed == "refined" else None
-    cfg = bref.config_for(args.scale, _sets(args.set), refinement, args.duration)
-    work = Path(args.work) / args.bed
-    bed = work / "sample"
-    if not (bed / "sample_report.json").exists():
-        sys.exit(f"{bed} holds no prepared bed: run benchmarks/bench_refinement.py with the same settings first")
+    cfg, variant = bref.bed_config(args, args.duration)
+    bed = variant / "sample"
     out = Path(args.work) / "parallel"
     meshes = out / "meshes"
     cases = ["case1", "case2"]
@@ -133,11 +110,7 @@ def main(argv=None) -> int:
     print(f"\ncase 1, 1 rank against 2 ranks: RMS change of smoothed q_c {pct:.1f} % "
           f"(RMS q_c {q_rms:.1f} kPa, window {1000 * args.window:g} mm): the run's own chaos.")
     if args.csv:
-        with open(args.csv, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=["way", "wall_s", "speedup", "qc_rms_change_pct_case1_1_vs_2_ranks"])
-            w.writeheader()
-            for r in rows:
-                w.writerow(r | {"qc_rms_change_pct_case1_1_vs_2_ranks": round(pct, 1)})
+        bref.write_rows(args.csv, [r | {"qc_rms_change_pct_case1_1_vs_2_ranks": round(pct, 1)} for r in rows])
     return 0
 
 

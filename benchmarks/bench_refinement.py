@@ -64,6 +64,48 @@ def config_for(scale: str, sets: dict, refinement: dict | None, duration: float)
     return burrow_config.load(overrides=over)
 
 
+def parse_sets(items: list[str]) -> dict:
+    """``--set KEY.PATH=VALUE`` items as a nested dict (values read as YAML)."""
+    sets: dict = {}
+    for item in items:
+        key, _, val = item.partition("=")
+        d = sets
+        *head, last = key.split(".")
+        for k in head:
+            d = d.setdefault(k, {})
+        d[last] = yaml.safe_load(val)
+    return sets
+
+
+def write_rows(path: str | Path, rows: list[dict]) -> None:
+    """A benchmark's table as CSV, the columns of its first row."""
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
+def add_bed_arguments(ap: argparse.ArgumentParser) -> None:
+    """The arguments that name a bed this benchmark prepared (the other lever benchmarks reuse it)."""
+    ap.add_argument("--work", required=True, help="bench_refinement's work folder")
+    ap.add_argument("--bed", default="refined", choices=("uniform", "refined"))
+    ap.add_argument("--scale", default="quick")
+    ap.add_argument("--set", action="append", default=[], help="KEY.PATH=VALUE, as given to bench_refinement")
+    ap.add_argument("--radius", type=float, default=0.05, help="refinement_radius_m, as given to bench_refinement")
+    ap.add_argument("--coarse", type=float, default=2.0, help="coarse_factor, as given to bench_refinement")
+
+
+def bed_config(args: argparse.Namespace, duration: float) -> tuple[dict, Path]:
+    """(the configuration the bed was prepared with, Set 1 shortened to ``duration``;
+    the variant's results folder), for a bed named by :func:`add_bed_arguments`."""
+    refinement = {"refinement_radius_m": args.radius, "coarse_factor": args.coarse} if args.bed == "refined" else None
+    results = Path(args.work) / args.bed
+    if not (results / "sample" / "sample_report.json").exists():
+        sys.exit(f"{results / 'sample'} holds no prepared bed: run benchmarks/bench_refinement.py with the same "
+                 "settings first")
+    return config_for(args.scale, parse_sets(args.set), refinement, duration), results
+
+
 def _stage(cfg: dict, stage: str, case: str, rundir: Path, ranks: int, results: Path, kw: dict) -> Path:
     """A stage's forces.csv: kept when this work folder already has it (stages.run
     writes it last, whole), else run (an interrupted run resumes)."""
@@ -131,14 +173,7 @@ def main(argv=None) -> int:
     ap.add_argument("--only", choices=("uniform", "refined"), default=None,
                     help="run one variant and stop (two processes can fill one work folder side by side)")
     args = ap.parse_args(argv)
-    sets: dict = {}
-    for item in args.set:
-        key, _, val = item.partition("=")
-        d = sets
-        *head, last = key.split(".")
-        for k in head:
-            d = d.setdefault(k, {})
-        d[last] = yaml.safe_load(val)
+    sets = parse_sets(args.set)
     work = Path(args.work)
     variants = [("uniform", None),
                 ("refined", {"refinement_radius_m": args.radius, "coarse_factor": args.coarse})]
@@ -176,10 +211,7 @@ def main(argv=None) -> int:
     print(f"\nq_c smoothed over {1000 * args.window:g} mm of depth; uniform RMS q_c {q_rms:.1f} kPa. "
           "Speed-ups are ratios of loop times measured in this one run.")
     if args.csv:
-        with open(args.csv, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(out_rows[0]))
-            w.writeheader()
-            w.writerows(out_rows)
+        write_rows(args.csv, out_rows)
     return 0
 
 

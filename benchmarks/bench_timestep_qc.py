@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import copy
-import csv
 import sys
 import threading
 from pathlib import Path
@@ -37,7 +36,6 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import bench_parallel as bpar  # noqa: E402  (the --set reader)
 import bench_refinement as bref  # noqa: E402  (the same config, stage runner and smoothing)
 
 
@@ -49,25 +47,16 @@ def _with_fraction(cfg: dict, fraction: float) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--work", required=True, help="bench_refinement's work folder")
-    ap.add_argument("--bed", default="refined", choices=("uniform", "refined"))
-    ap.add_argument("--scale", default="quick")
-    ap.add_argument("--set", action="append", default=[])
-    ap.add_argument("--radius", type=float, default=0.05)
-    ap.add_argument("--coarse", type=float, default=2.0)
+    bref.add_bed_arguments(ap)
     ap.add_argument("--case", default="case1")
     ap.add_argument("--duration", type=float, default=0.3, help="penetration time (s)")
     ap.add_argument("--fraction", type=float, default=0.4, help="the larger timestep fraction")
     ap.add_argument("--window", type=float, default=0.005, help="q_c smoothing window (m of depth)")
     ap.add_argument("--csv", default=None)
     args = ap.parse_args(argv)
-    refinement = {"refinement_radius_m": args.radius, "coarse_factor": args.coarse} if args.bed == "refined" else None
-    cfg = bref.config_for(args.scale, bpar._sets(args.set), refinement, args.duration)
+    cfg, results = bref.bed_config(args, args.duration)
     frac0 = float(cfg["contact"]["timestep_fraction"])
-    results = Path(args.work) / args.bed
     bed, meshes = results / "sample", results / "meshes"
-    if not (bed / "sample_report.json").exists():
-        sys.exit(f"{bed} holds no prepared bed: run benchmarks/bench_refinement.py with the same settings first")
     kw = dict(results=results, sample_dir=bed, mesh_dir=meshes)
     variants = {"reference": (cfg, results / args.case / "penetration"),
                 "chaos": (_with_fraction(cfg, frac0 * (1 + 1e-4)), results / "timestep" / "chaos"),
@@ -115,11 +104,7 @@ def main(argv=None) -> int:
     print(f"\nspeed-up of fraction {args.fraction:g} (larger over chaos, run side by side): {speedup:.2f}; "
           f"q_c smoothed over {1000 * args.window:g} mm of depth")
     if args.csv:
-        with open(args.csv, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]) + ["speedup_larger_over_chaos"])
-            w.writeheader()
-            for r in rows:
-                w.writerow(r | {"speedup_larger_over_chaos": round(speedup, 3)})
+        bref.write_rows(args.csv, [r | {"speedup_larger_over_chaos": round(speedup, 3)} for r in rows])
     return 0
 
 
