@@ -67,11 +67,10 @@ def main(argv=None) -> int:
                      meshes, log=lambda m: None)
 
     # side by side: two processes, one rank each
-    walls: dict = {}
     results: dict = {}
 
     def one(case: str) -> None:
-        walls[case], results[(case, 1)] = _penetration(cfg, case, out / "side_by_side", bed, meshes, 1)
+        results[(case, 1)] = _penetration(cfg, case, out / "side_by_side", bed, meshes, 1)[1]
 
     t0 = time.time()
     threads = [threading.Thread(target=one, args=(c,)) for c in cases]
@@ -96,8 +95,7 @@ def main(argv=None) -> int:
     x2, q2 = curve(results[("case1", 2)])
     span = float(min(x1.max(), x2.max()))
     q_rms, dq = bref.rms_change(x1, q1, x2, q2, args.window, span)
-    steps = int(stages.plan(cfg, "penetration", "case1", rundir=out / "side_by_side" / "case1", results=out,
-                            sample_dir=bed, mesh_dir=meshes).meta["steps"])
+    steps = sum(r[2] for r in bref.timing.stage_runs(out / "side_by_side" / "case1"))
     rows = [{"way": "side by side, 1 rank each", "wall_s": round(side, 1), "speedup": 1.0},
             {"way": "one after the other, 2 ranks each", "wall_s": round(seq, 1), "speedup": round(side / seq, 3)}]
     print(f"# Two cores, two cases: {args.bed} bed of {args.work}, {args.duration:g} s of Set 1 "

@@ -92,8 +92,8 @@ def main(argv=None) -> int:
                      "loop_s": round(loop_s, 1), "loop_s_per_simulated_s": round(loop_s / args.duration, 1),
                      "qc_rms_change_pct": round(100 * dq / q_rms, 1) if q_rms > 0 else None,
                      "qc_rms_change_from_chaos_pct": round(100 * dq2 / q2_rms, 1) if q2_rms > 0 else None})
-    side = {r["run"]: r for r in rows}
-    speedup = side["chaos"]["loop_s"] / side["larger"]["loop_s"] if side["larger"]["loop_s"] > 0 else float("nan")
+    by_run = {r["run"]: r for r in rows}
+    speedup = by_run["chaos"]["loop_s"] / by_run["larger"]["loop_s"] if by_run["larger"]["loop_s"] > 0 else float("nan")
     print(f"# Timestep fraction {frac0:g} against {args.fraction:g}: {args.bed} bed of {args.work}, {args.case}, "
           f"{args.duration:g} s of Set 1 ({1000 * span:.0f} mm)\n")
     print("| run | timestep fraction | steps | loop (s) | RMS change of smoothed q_c from reference | from chaos |")

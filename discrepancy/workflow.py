@@ -396,7 +396,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
         t_levels = []
         for theta in design_levels(eff, base, dcfg["effects"][name]["levels"]):
             t_levels.append(_t_of(eff, off, theta))
-        t_off = 0.0 if eff.log else round(float(off), 12)
+        t_off = _t_of(eff, off, off)
         t_offs[name] = t_off
         vals = np.empty((len(u_levels), len(t_levels), n))
         i0 = list(u_levels).index(0.0)

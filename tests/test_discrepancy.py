@@ -410,10 +410,9 @@ def test_snakemake_interface(workspace, tmp_path):
     data = tmp_path / "synthetic_null_smk.csv"
     shutil.copyfile(csv, data)
     # --rerun-triggers mtime: a change of the engine rule's metadata alone must not rebuild it here
-    # the fixture's CI budget settings, so that every DEM run is one the fixture made (cached)
-    d = workspace["dcfg"]
-    budget = ", ".join(f"{k}: {json.dumps(d[k])}"
-                       for k in ("cache_root", "verify_runner_up", "adaptive_rounds", "pair_top", "corrections"))
+    # every setting the fixture changed (its CI budget), so that every DEM run is one it made (cached)
+    d, default = workspace["dcfg"], dcfg_default()
+    budget = ", ".join(f"{k}: {json.dumps(v)}" for k, v in d.items() if v != default.get(k))
     smk = [sys.executable, "-m", "snakemake", "--cores", str(WORKERS), "discrepancy", "--rerun-triggers", "mtime",
            "--config", f"measured={data}", f"discrepancy={{{budget}}}", f"results_root={tmp_path / 'results'}"]
     dry = subprocess.run(smk + ["-n"], cwd=REPO, capture_output=True, text=True)
