@@ -11,21 +11,26 @@ the fitted point is then run with DEM to give the reported gaps.
 """
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
 from scipy.optimize import minimize
 
 
 def lagrange_weights(levels: np.ndarray, u: float) -> np.ndarray:
-    levels = np.asarray(levels, float)
-    n = len(levels)
+    # plain floats: the surrogate fits call this about a million times, and numpy
+    # scalars cost ten times as much for the same IEEE arithmetic
+    lv = [float(v) for v in levels]
+    n = len(lv)
     if n == 1:
         return np.ones(1)
-    w = np.ones(n)
+    u = float(u)
+    w = [1.0] * n
     for j in range(n):
         for m in range(n):
             if m != j:
-                w[j] *= (u - levels[m]) / (levels[j] - levels[m])
-    return w
+                w[j] *= (u - lv[m]) / (lv[j] - lv[m])
+    return np.array(w)
 
 
 def local_weights(levels: np.ndarray, u: float, points: int = 3) -> np.ndarray:
@@ -37,17 +42,17 @@ def local_weights(levels: np.ndarray, u: float, points: int = 3) -> np.ndarray:
     a level, where every window interpolates the same run, so the surrogate
     stays continuous.
     """
-    levels = np.asarray(levels, float)
-    n = len(levels)
+    lv = [float(v) for v in levels]
+    n = len(lv)
     if n <= points:
-        return lagrange_weights(levels, u)
-    order = np.argsort(levels)
-    srt = levels[order]
-    i = int(np.clip(np.searchsorted(srt, u, side="right") - 1, 0, n - 2))  # u in [srt[i], srt[i+1]]
-    lo = int(np.clip(i - 1, 0, n - points))
+        return lagrange_weights(lv, u)
+    order = sorted(range(n), key=lv.__getitem__)
+    srt = [lv[k] for k in order]
+    i = min(max(bisect.bisect_right(srt, float(u)) - 1, 0), n - 2)  # u in [srt[i], srt[i+1]]
+    lo = min(max(i - 1, 0), n - points)
     idx = order[lo:lo + points]
     w = np.zeros(n)
-    w[idx] = lagrange_weights(levels[idx], u)
+    w[idx] = lagrange_weights([lv[k] for k in idx], u)
     return w
 
 
