@@ -709,76 +709,91 @@ def _correct(measured, tests, runs, dcfg, res, model, workers):
     win on a better-refined fit alone. A 400-particle specimen's curves are not
     smooth in its parameters, so the fits need not converge: of the points run,
     the best by DEM is kept (every one of them is a DEM run, and the
-    verification runs it again). Returns the fit, the runs (tables) and one
-    record per correction.
+    verification runs it again). The two contenders go in step: a round's runs
+    of both are one batch (six runs keep two workers busy where three leave one
+    idle half the time), and one fit after it moves both; a candidate's fit
+    depends only on its own corrections, so each moves as it would alone.
+    Returns the fit, the runs (tables) and one record per correction.
     """
     seed = int(dcfg["seed"])
     base = _base(dcfg)
-    offsets, tables, log, kept_all = {}, [], [], {}
+    offsets, tables, log = {}, [], []
     s3s = sorted(set(float(v) for v in tests.values()))
+    kinds = {}
     for kind in ("single", "pair"):
         first = _leader(res, kind)
-        if first is None:
-            continue
-        name = first["name"]
-        mine = []
-        for k in range(int(dcfg["corrections"])):
+        if first is not None:
+            kinds[first["name"]] = kind
+    mine = {name: [] for name in kinds}
+    live = list(kinds)
+    for k in range(int(dcfg["corrections"])):
+        cands = {}
+        for name in live:
             cand = next((c for c in res["candidates"] if c["name"] == name), None)
-            if cand is None or (kind == "pair" and cand.get("degenerate")):
-                break
+            if cand is not None and not (kinds[name] == "pair" and cand.get("degenerate")):
+                cands[name] = cand
+        if not cands:
+            break
+        jobs = [{"group": f"correction:{name}:{k + 1}", "effect": name, "u": cand["u"], "t": 0.0,
+                 "theta": cand["theta"], "seed": seed, "sigma3_kPa": s3, "params": cand["model_params"]}
+                for name, cand in cands.items() for s3 in s3s]
+        t = runs_table(jobs, model.run_many(jobs, workers))
+        t["run"] += 900000 + 1000 * k
+        prob_old = Problem(measured, tests, runs, dcfg)
+        runs = pd.concat([runs, t], ignore_index=True)
+        tables.append(t)
+        prob = Problem(measured, tests, runs, dcfg)
+        if len(prob.grid) != len(prob_old.grid) or not np.allclose(prob.grid, prob_old.grid):
+            break  # a shorter run changed the comparison grid: the old surrogates no longer apply
+        for name, cand in cands.items():
             group = f"correction:{name}:{k + 1}"
-            jobs = [{"group": group, "effect": name, "u": cand["u"], "t": 0.0, "theta": cand["theta"],
-                     "seed": seed, "sigma3_kPa": s3, "params": cand["model_params"]} for s3 in s3s]
-            t = runs_table(jobs, model.run_many(jobs, workers))
-            t["run"] += 900000 + 1000 * len(log)
-            prob_old = Problem(measured, tests, runs, dcfg)
-            runs = pd.concat([runs, t], ignore_index=True)
-            tables.append(t)
-            prob = Problem(measured, tests, runs, dcfg)
-            if len(prob.grid) != len(prob_old.grid) or not np.allclose(prob.grid, prob_old.grid):
-                break  # a shorter run changed the comparison grid: the old surrogates no longer apply
+            mine_t = t[t["group"] == group]
             sur = res["_surrogates"][name]
             z = _point(cand)
-            dem = prob.vector({float(s): g for s, g in t.groupby("sigma3_kPa")})
+            dem = prob.vector({float(s): g for s, g in mine_t.groupby("sigma3_kPa")})
             uncorrected = sur.additive(*z) if isinstance(sur, PairSurrogate) else sur.interpolated(*z)
             offsets.setdefault(name, []).append((z, dem - uncorrected))
-            rec = {"candidate": name, "pair": name if kind == "pair" else None, "correction": k + 1,
+            rec = {"candidate": name, "pair": name if kinds[name] == "pair" else None, "correction": k + 1,
                    "group": group, "point": z, "parameters": cand["parameters"],
                    "surrogate_gap": cand["gap"], "dem_gap": prob.gap_of(dem)}
             log.append(rec)
-            mine.append(rec)
-            if k + 1 == int(dcfg["corrections"]):
-                break
-            new = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
+            mine[name].append(rec)
+        if k + 1 == int(dcfg["corrections"]):
+            break
+        new = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
+        live = []
+        for name, cand in cands.items():
             moved = next((c for c in new["candidates"] if c["name"] == name), None)
             if moved is None:
-                break
-            res = new
-            widths = [hi - lo for lo, hi in sur.bounds]
-            step = max(abs(a - b) / w for a, b, w in zip(_point(moved), z, widths) if w > 0)
-            rec["next_parameters"] = moved["parameters"]
-            if step < 0.02:
-                break
-        if mine:
-            best = min(mine, key=lambda r: r["dem_gap"])
+                continue
+            widths = [hi - lo for lo, hi in res["_surrogates"][name].bounds]
+            step = max(abs(a - b) / w for a, b, w in zip(_point(moved), _point(cand), widths) if w > 0)
+            mine[name][-1]["next_parameters"] = moved["parameters"]
+            if step >= 0.02:
+                live.append(name)
+        res = new
+    if any(mine.values()):
+        res = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
+        prob = Problem(measured, tests, runs, dcfg)
+        n = int(res["n_residuals"])
+        kept_all = {}
+        for name, recs in mine.items():
+            if not recs:
+                continue
+            best = min(recs, key=lambda r: r["dem_gap"])
             best["kept"] = True
-            res = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
             old = next(c for c in res["candidates"] if c["name"] == name)
             sur = res["_surrogates"][name]
-            prob = Problem(measured, tests, runs, dcfg)
-            n = int(res["n_residuals"])
-            if kind == "pair":
+            if kinds[name] == "pair":
                 a, b = name.split("+")
                 kept = _pair_candidate(name, a, b, sur, prob, base, n, old["cv_gap"], at=best["point"])
             else:
                 kept = _single_candidate(name, sur, prob, base, n, old["cv_gap"], at=best["point"])
             kept["kept_correction"] = best["correction"]
             kept["delta_score_vs_baseline"] = kept["score"] - res["baseline"]["score"]
-            res["candidates"] = sorted([kept if c["name"] == name else c for c in res["candidates"]],
-                                       key=lambda c: c["score"])
             kept_all[name] = kept
-    # the pair's refits moved the single's fit off its kept point again: both stay as kept
-    res["candidates"] = sorted([kept_all.get(c["name"], c) for c in res["candidates"]], key=lambda c: c["score"])
+        res["candidates"] = sorted([kept_all.get(c["name"], c) for c in res["candidates"]],
+                                   key=lambda c: c["score"])
     return res, tables, log
 
 
