@@ -13,9 +13,10 @@ the volumetric strain from the plate positions (+ = contraction).
 The test (``liggghts_inputs/in.triaxial.liggghts``): a cuboid specimen of the
 unscaled Ottawa F65 grading (fines truncated) is placed without overlaps at a
 reduced size inside six oversized rigid plates, grown to the target void ratio,
-consolidated isotropically to sigma3 (lateral plates = LIGGGHTS servo walls, axial
-plates = a P-controller), then sheared at a constant axial strain rate with both
-axial plates moving and the lateral stress held (drained). The strain rate comes
+consolidated isotropically to sigma3 (all six plates P-controlled on their measured
+stress by the deck's own servo: LIGGGHTS' servo walls stall once contact damping is
+on), then sheared at a constant axial strain rate with both axial plates moving and
+the lateral stress held by a PI servo (drained). The strain rate comes
 from the preset's inertial number I = rate x d50 x sqrt(rho / sigma3) and must
 not exceed ``calibration.max_inertial_number``.
 
