@@ -8,7 +8,9 @@ effect off. All three share one design of DEM runs (cached by parameters), at 2
 confining stresses, so the module costs the design once, the 6 synthetic runs and
 the verification runs. Measured uncached on 2026-12-16, two DEM runs at a time on
 this 2-core machine: 122 triaxial runs, 1,117 s for the three workflow tests; the
-snakemake test then took 81 s on the fixture's cache. BURROW_DISCREPANCY_WORKERS=1
+snakemake test then took 81 s on the fixture's cache. On 2026-12-17, with the triaxial
+deck that evaluates each plate stress once per step: 1,070 s and 31 s (a held-out run
+beside it for part of the time). BURROW_DISCREPANCY_WORKERS=1
 runs one at a time. Set BURROW_DISCREPANCY_CACHE to a folder to keep the DEM cache
 between sessions (the snakemake test then reuses it).
 """
