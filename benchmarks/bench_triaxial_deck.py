@@ -11,8 +11,9 @@ the same specimen (``burrow.triaxial.run.run_into``, no cache):
 * ``current``: the deck in the working tree.
 
 The table gives each run's wall time, the speed-up of ``current`` over
-``reference`` (their ratio in this one run; the runs of a case go side by side,
-``--workers`` at a time, so both see the same load) and the RMS change of
+``reference`` (their ratio in this one run; the runs go ``--workers`` at a time in
+the order reference, chaos, current of each case, so the two of a ratio need not
+run side by side and a single case's ratio is noisy) and the RMS change of
 q/sigma3 and of eps_v over the strain grid from the reference, for chaos and
 for current. The rewrite keeps the physics when its change is of the chaos
 floor's size.

@@ -726,6 +726,8 @@ def _correct(measured, tests, runs, dcfg, res, model, workers):
             kinds[first["name"]] = kind
     mine = {name: [] for name in kinds}
     live = list(kinds)
+    prob = Problem(measured, tests, runs, dcfg)
+    fresh = True  # res is the fit of these runs and corrections
     for k in range(int(dcfg["corrections"])):
         cands = {}
         for name in live:
@@ -739,10 +741,11 @@ def _correct(measured, tests, runs, dcfg, res, model, workers):
                 for name, cand in cands.items() for s3 in s3s]
         t = runs_table(jobs, model.run_many(jobs, workers))
         t["run"] += 900000 + 1000 * k
-        prob_old = Problem(measured, tests, runs, dcfg)
+        prob_old = prob
         runs = pd.concat([runs, t], ignore_index=True)
         tables.append(t)
         prob = Problem(measured, tests, runs, dcfg)
+        fresh = False
         if len(prob.grid) != len(prob_old.grid) or not np.allclose(prob.grid, prob_old.grid):
             break  # a shorter run changed the comparison grid: the old surrogates no longer apply
         for name, cand in cands.items():
@@ -771,10 +774,10 @@ def _correct(measured, tests, runs, dcfg, res, model, workers):
             mine[name][-1]["next_parameters"] = moved["parameters"]
             if step >= 0.02:
                 live.append(name)
-        res = new
+        res, fresh = new, True
     if any(mine.values()):
-        res = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
-        prob = Problem(measured, tests, runs, dcfg)
+        if not fresh:
+            res = fit(measured, tests, runs, dcfg, corrections=offsets, noise=res["noise"])
         n = int(res["n_residuals"])
         kept_all = {}
         for name, recs in mine.items():
