@@ -111,6 +111,7 @@ discrepancy:
   cache_root: null               # null = {results_root}/discrepancy/cache
   seed: 1
   noise_seeds: [2, 3, 4, 5]      # the DEM's own spread: baseline at these extra packings
+  verify_seeds: [6, 7, 8]        # fresh packings on which the verified candidates are judged
   baseline:                      # spheres with friction only; E* is refitted, the rest held
     effective_modulus_Pa: 2.0e+8
     kratio: 5.0

@@ -54,7 +54,10 @@ def _row(name: str, rep: dict, truth: dict | None, seconds: float) -> dict:
            "named": rep["named_effect"], "gap_before": rep["gap_before"], "gap_after": rep["gap_after"],
            "gap_reduction": rep["gap_reduction"], "noise_floor": rep["noise"]["floor"],
            "explained_gap": rep["explained_gap"], "null_explained_rms": rep.get("null_explained_rms"),
-           "best_candidate": rep["best_candidate"], "wall_s": round(seconds)}
+           "best_candidate": rep["best_candidate"], "wall_s": round(seconds),
+           # the gaps on the design seed, where the fits were made (the verdict reads the verify seeds')
+           "gap_before_design_seed": rep.get("gap_before_design_seed", rep["gap_before"]),
+           "gap_after_design_seed": rep.get("gap_after_design_seed", rep["gap_after"])}
     params = rep["parameters"] or rep["best_candidate_parameters"]
     row["parameters"] = json.dumps({k: float(f"{v:.4g}") for k, v in params.items()})
     row["at_bound"] = bool(rep["ranking"][0]["at_bound"])

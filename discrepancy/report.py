@@ -48,6 +48,8 @@ def curves_figure(rep: dict, measured: pd.DataFrame, verify: pd.DataFrame, path:
                                         (after, f"after: + {after}" + (" (not named)" if named == "none" else ""))]):
         ax_q, ax_v = axes[0, col], axes[1, col]
         sim = verify[verify["effect"] == who]
+        if "seed" in sim and rep.get("design_seed") is not None:
+            sim = sim[sim["seed"].astype(int) == int(rep["design_seed"])]   # the curves the fits saw
         for k, (name, m) in enumerate(measured.groupby("test", sort=False)):
             c = colors[k % len(colors)]
             s3 = rep["tests"][name]
@@ -67,8 +69,11 @@ def curves_figure(rep: dict, measured: pd.DataFrame, verify: pd.DataFrame, path:
         for a in (ax_q, ax_v):
             a.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7, loc="lower right")
-    fig.suptitle(f"measured (dots) beside DEM (lines); gap {rep['gap_before']:.3f} -> {rep['gap_after']:.3f}",
-                 fontsize=11)
+    judged = (f" (RMS on the packings {', '.join(map(str, rep['verify_seeds']))}; the seed {rep['design_seed']} "
+              f"shown: {rep['gap_before_design_seed']:.3f} -> {rep['gap_after_design_seed']:.3f})"
+              if rep.get("verify_seeds") else "")
+    fig.suptitle(f"measured (dots) beside DEM (lines); gap {rep['gap_before']:.3f} -> {rep['gap_after']:.3f}"
+                 + judged, fontsize=10)
     _savefig(fig, path)
 
 
@@ -96,7 +101,11 @@ def markdown(rep: dict) -> str:
     L.append(f"**Named effect: `{named}`**" + (f" with {_fmt_params(rep['parameters'])}" if named != "none" else ""))
     L.append("")
     L.append(f"- gap before (baseline, DEM at its fitted E*): **{rep['gap_before']:.4f}**; "
-             f"after: **{rep['gap_after']:.4f}** ({100 * rep['gap_reduction']:.0f} % smaller)")
+             f"after: **{rep['gap_after']:.4f}** ({100 * rep['gap_reduction']:.0f} % smaller)"
+             + (f"; RMS over the fresh packings (seeds {', '.join(map(str, rep['verify_seeds']))}) that no fit "
+                f"saw; on the design seed {rep['design_seed']} (the curves shown) "
+                f"{rep['gap_before_design_seed']:.4f} -> {rep['gap_after_design_seed']:.4f}"
+                if rep.get("verify_seeds") else ""))
     nz = rep["noise"]
     L.append(f"- noise floor {nz['floor']:.4f} = sqrt(DEM seed-to-seed gap {nz['dem_seed_gap']:.4f}^2 + "
              f"measurement noise {nz['measurement']['gap']:.4f}^2)"
@@ -105,8 +114,10 @@ def markdown(rep: dict) -> str:
         by = nz.get("null_explained_by", {}).get(rep["best_candidate"], nz["null_explained"])
         L.append(f"- explained gap sqrt(before^2 - after^2) by DEM ({rep['best_candidate']}): "
                  f"{rep['explained_gap']:.4f}; on the noise seeds' own curves (nothing missing) it explains "
-                 f"{', '.join(format(v, '.4f') for v in by)} (RMS {rep['null_explained_rms']:.4f}); `none` unless "
-                 f"the data's exceeds {rep['none_factor']} x that RMS")
+                 f"{', '.join(format(v, '.4f') for v in by)} (RMS {rep['null_explained_rms']:.4f}"
+                 + ("; each seed's fit judged on the other seeds' packings"
+                    if nz.get("null_reference") == "out_of_sample" else "")
+                 + f"); `none` unless the data's exceeds {rep['none_factor']} x that RMS")
     if rep.get("state"):
         from .state import describe
         L.append(f"- packing state: {describe(rep['state'])}")
@@ -152,6 +163,24 @@ def markdown(rep: dict) -> str:
              f"{'' if b['cv_gap'] is None else format(b['cv_gap'], '.4f')} | {b['score']:.1f} | 0 | "
              f"{rep['baseline_score_dem']:.1f} | {'yes' if b['at_bound'] else ''} |")
     L.append("")
+    by_seed = rep.get("gaps_by_seed") or {}
+    if rep.get("verify_seeds") and by_seed:
+        seeds = rep["verify_seeds"]
+        L.append("## DEM gaps per packing\n")
+        L.append(f"Every verified parameter set run again on packings that no fit saw; the verdict reads the "
+                 f"RMS over them (the design seed {rep['design_seed']}'s gap, where the fits were made, beside it).\n")
+        L.append("| parameter set | " + " | ".join(f"seed {s}" for s in seeds) + " | RMS | design seed |")
+        L.append("|---|" + "---|" * (len(seeds) + 2))
+        dseed = {"baseline": rep["gap_before_design_seed"], **{c["name"]: c.get("gap_dem_design_seed")
+                                                               for c in rep["ranking"]}}
+        for name, g in by_seed.items():
+            vals = [g.get(s, g.get(str(s))) for s in seeds]
+            rms = float(np.sqrt(np.mean(np.square([v for v in vals if v is not None])))) if any(
+                v is not None for v in vals) else float("nan")
+            d = dseed.get(name)
+            L.append(f"| `{name}` | " + " | ".join("" if v is None else f"{v:.4f}" for v in vals)
+                     + f" | {rms:.4f} | {'' if d is None else format(d, '.4f')} |")
+        L.append("")
     L.append("## Features (relative error, RMS over tests)\n")
     L.append("| feature | before | after |")
     L.append("|---|---|---|")

@@ -484,19 +484,26 @@ def _null_explained(prob: Problem, pts: dict, dcfg: dict, bsur: GridSurrogate, s
     ``none_factor`` times its RMS over the seeds. Pairs are fitted there
     without their defect corrections (fitted to the data's own runs, far from
     the seeds' fits).
+
+    With ``verify_seeds`` the data's gaps are read on packings its fits never
+    saw, and so is this reference: each seed's fits are judged on the other
+    noise seeds' packings (:func:`_out_of_sample_gap`), so that neither side
+    counts the packing that a fit absorbs where it was fitted.
     """
     n = len(prob.target)
     explained, best = [], []
     surrogates = {k: (v.uncorrected() if isinstance(v, PairSurrogate) else v) for k, v in surrogates.items()}
     by = {name: [] for name in surrogates}
     extra = {name: [] for name, sur in surrogates.items() if isinstance(sur, PairSurrogate)}
-    for s in dcfg["noise_seeds"]:
-        key = ("seeds", 0.0, 0.0, int(s))
-        if key not in pts:
-            continue
-        target = prob.vector(pts[key])
-        g0 = math.sqrt(bsur.fit(target, prob.weights, fix_t=0.0)[2] / n)
-        fits = {name: math.sqrt(sur.fit(target, prob.weights)[-1] / n) for name, sur in surrogates.items()}
+    seeds = [int(s) for s in dcfg["noise_seeds"] if ("seeds", 0.0, 0.0, int(s)) in pts]
+    rows = {s: prob.vector(pts[("seeds", 0.0, 0.0, s)]) for s in seeds}
+    design_row = bsur.values[list(bsur.u).index(0.0), 0] if 0.0 in list(bsur.u) else None
+    oos = bool(dcfg.get("verify_seeds")) and design_row is not None and len(seeds) >= 2
+    for s in seeds:
+        target = rows[s]
+        shifts = [rows[o] - design_row for o in seeds if o != s] if oos else None
+        g0 = _judged_gap(bsur, target, prob.weights, shifts, fix_t=0.0)
+        fits = {name: _judged_gap(sur, target, prob.weights, shifts) for name, sur in surrogates.items()}
         for name, g in fits.items():
             by[name].append(math.sqrt(max(0.0, g0 ** 2 - g ** 2)))
             if isinstance(surrogates[name], PairSurrogate):
@@ -510,9 +517,28 @@ def _null_explained(prob: Problem, pts: dict, dcfg: dict, bsur: GridSurrogate, s
     def rms(v):
         return float(np.sqrt(np.mean(np.square(v)))) if v else 0.0
 
-    return {"null_explained": explained, "null_best": best, "null_explained_rms": rms(explained),
+    return {"null_reference": "out_of_sample" if oos else "in_sample",
+            "null_explained": explained, "null_best": best, "null_explained_rms": rms(explained),
             "null_explained_by": by, "null_explained_rms_by": {k: rms(v) for k, v in by.items()},
             "null_extra_by": extra, "null_extra_rms_by": {k: rms(v) for k, v in extra.items()}}
+
+
+def _out_of_sample_gap(pred: np.ndarray, target: np.ndarray, weights: np.ndarray, shifts) -> float:
+    """The gap of a fit's prediction judged on other packings: moved by each packing's own
+    deviation from the design seed's (``shifts``), RMS over them."""
+    r = np.array([(pred + d - target) * weights for d in shifts])
+    return float(np.sqrt(np.mean(r ** 2)))
+
+
+def _judged_gap(sur, target: np.ndarray, weights: np.ndarray, shifts=None, fix_t=None) -> float:
+    """A surrogate's fit to ``target``: its gap there, or (``shifts``) judged on other packings."""
+    if isinstance(sur, PairSurrogate):
+        *z, rss = sur.fit(target, weights)
+    else:
+        *z, rss = sur.fit(target, weights, fix_t=fix_t)
+    if not shifts:
+        return math.sqrt(rss / len(target))
+    return _out_of_sample_gap(sur(*z), target, weights, shifts)
 
 
 def _at_bound(v, bounds, tol=1e-6):
@@ -800,6 +826,12 @@ def _correct(measured, tests, runs, dcfg, res, model, workers):
     return res, tables, log
 
 
+def _design_row(runs: pd.DataFrame, prob: Problem, dcfg: dict):
+    """The baseline at E* x 1 on the design seed, as a residual vector (None if not run)."""
+    cur = _point_curves(runs).get(("baseline", 0.0, 0.0, int(dcfg["seed"])))
+    return None if cur is None else prob.vector(cur)
+
+
 def _pair_null(measured, tests, runs, dcfg, res, model, workers):
     """What a second effect explains where only the first is present.
 
@@ -824,17 +856,26 @@ def _pair_null(measured, tests, runs, dcfg, res, model, workers):
     prob = Problem(measured, tests, runs, dcfg)
     if not np.allclose(Problem(measured, tests, pd.concat([runs, t], ignore_index=True), dcfg).grid, prob.grid):
         return res, [t]  # a shorter run changed the grid: no reference (the seeds' one applies)
-    n = len(prob.target)
     sur1 = res["_surrogates"][single["name"]].uncorrected()
     sur2 = res["_surrogates"][pair["name"]].uncorrected()
+    targets = {int(seed): prob.vector({float(s3): d for s3, d in g.groupby("sigma3_kPa")})
+               for seed, g in t.groupby("seed", sort=False)}
+    oos = bool(dcfg.get("verify_seeds")) and len(targets) >= 2
+    design_row = _design_row(runs, prob, dcfg)
+    oos = oos and design_row is not None
+    pts = _point_curves(runs)
+    rows = {int(s): prob.vector(pts[("seeds", 0.0, 0.0, int(s))]) for s in targets
+            if ("seeds", 0.0, 0.0, int(s)) in pts} if oos else {}
     extra = []
-    for seed, g in t.groupby("seed", sort=False):
-        target = prob.vector({float(s3): d for s3, d in g.groupby("sigma3_kPa")})
-        g1 = math.sqrt(sur1.fit(target, prob.weights)[-1] / n)
-        g2 = math.sqrt(sur2.fit(target, prob.weights)[-1] / n)
+    for seed, target in targets.items():
+        # out of sample: judged on the other noise seeds' packings, as the data's pair is on verify_seeds
+        shifts = [rows[o] - design_row for o in rows if o != seed] if oos else None
+        g1 = _judged_gap(sur1, target, prob.weights, shifts)
+        g2 = _judged_gap(sur2, target, prob.weights, shifts)
         extra.append(math.sqrt(max(0.0, g1 ** 2 - g2 ** 2)))
     res["noise"] = {**res["noise"], "pair_null": {
         "single": single["name"], "pair": pair["name"], "seeds": [int(v) for v in dcfg["noise_seeds"]],
+        "reference": "out_of_sample" if oos and rows else "in_sample",
         "extra": extra, "extra_rms": float(np.sqrt(np.mean(np.square(extra))))}}
     return res, [t]
 
@@ -842,32 +883,56 @@ def _pair_null(measured, tests, runs, dcfg, res, model, workers):
 # -------------------------------------------------------------- verification
 def verify_jobs(fitres: dict, dcfg: dict) -> list[dict]:
     """DEM runs at the fitted parameters: the baseline, the best single effect and its
-    runner-up, and the best pair."""
-    seed = int(dcfg["seed"])
+    runner-up, and the best pair; each on the design seed (the curves shown) and on
+    every ``verify_seeds`` packing (the gaps judged)."""
+    seeds = [int(dcfg["seed"]), *(int(s) for s in dcfg.get("verify_seeds", []))]
     singles = [c for c in fitres["candidates"] if c.get("kind", "single") == "single"]
     pairs = [c for c in fitres["candidates"] if c.get("kind") == "pair" and not c.get("degenerate")]
     who = [fitres["baseline"]] + singles[: 2 if dcfg["verify_runner_up"] else 1] + pairs[:1]
     jobs = []
-    for c in who:
-        for s3 in sorted(set(fitres["tests"].values())):
-            jobs.append({"group": "verify", "effect": c["name"], "u": c["u"], "t": 0.0,
-                         "theta": c["theta"] if c["theta"] is not None else 0.0,
-                         "seed": seed, "sigma3_kPa": float(s3), "params": c["model_params"]})
+    for seed in seeds:
+        for c in who:
+            for s3 in sorted(set(fitres["tests"].values())):
+                jobs.append({"group": "verify", "effect": c["name"], "u": c["u"], "t": 0.0,
+                             "theta": c["theta"] if c["theta"] is not None else 0.0,
+                             "seed": seed, "sigma3_kPa": float(s3), "params": c["model_params"]})
     return jobs
 
 
 # ------------------------------------------------------------------- verdict
-def _dem_curves(verify: pd.DataFrame) -> dict:
-    """effect -> {sigma3: curve} of the verification runs."""
-    return {name: {float(s3): g for s3, g in d.groupby("sigma3_kPa")}
-            for name, d in verify.groupby("effect", sort=False)}
+def design_seed_runs(verify: pd.DataFrame, seed: int) -> pd.DataFrame:
+    """The verification runs on the design seed (the curves shown; tables of old runs
+    without a seed column hold only those)."""
+    return verify if "seed" not in verify else verify[verify["seed"].astype(int) == int(seed)]
 
 
-def _evaluate(prob: Problem, tests: dict, by_s3: dict, meas_feat: pd.DataFrame) -> dict:
-    """Gap, channel gaps and features of one DEM parameter set against the measured curves."""
+def _dem_draws(verify: pd.DataFrame) -> dict:
+    """effect -> {seed: {sigma3: curve}} of the verification runs."""
+    if "seed" not in verify:
+        verify = verify.assign(seed=0)
+    out: dict = {}
+    for (name, seed), d in verify.groupby(["effect", "seed"], sort=False):
+        out.setdefault(name, {})[int(seed)] = {float(s3): g for s3, g in d.groupby("sigma3_kPa")}
+    return out
+
+
+def _evaluate(prob: Problem, tests: dict, draws: dict, meas_feat: pd.DataFrame, seed: int,
+              judge_seeds: list[int]) -> dict:
+    """Gap, channel gaps and features of one DEM parameter set against the measured curves.
+
+    Channels and features are those of the design seed's run (the curves shown);
+    ``gap`` is the RMS over the ``judge_seeds`` runs present (``gap_by_seed``
+    has each, ``gap_design_seed`` the design seed's), or the design seed's gap
+    when there are none.
+    """
+    by_s3 = draws[seed] if seed in draws else next(iter(draws.values()))
     grids = prob.sim_grids(by_s3)
     feats = F.feature_table({n: _curve(by_s3[tests[n]], tests[n]) for n in prob.names}, prob.top, prob.smooth)
-    return {"gap": F.gap(grids, prob.meas_grid, prob.sq, prob.sv),
+    own = F.gap(grids, prob.meas_grid, prob.sq, prob.sv)
+    by_seed = {s: F.gap(prob.sim_grids(draws[s]), prob.meas_grid, prob.sq, prob.sv)
+               for s in judge_seeds if s in draws}
+    return {"gap": float(np.sqrt(np.mean(np.square(list(by_seed.values()))))) if by_seed else own,
+            "gap_design_seed": own, "gap_by_seed": by_seed,
             "channels": F.channel_gaps(grids, prob.meas_grid, prob.sq, prob.sv),
             "feature_gaps": F.feature_gaps(feats, meas_feat),
             "features": feats.reset_index().to_dict(orient="records")}
@@ -956,6 +1021,7 @@ def _ranking(order: list[dict], verified: dict, dem_score: dict, evals: dict) ->
     return [{k: c[k] for k in keys}
             | {"at_physical_bound": c.get("at_physical_bound", False),
                "gap_dem": verified.get(c["name"]),
+               "gap_dem_design_seed": evals[c["name"]]["gap_design_seed"] if c["name"] in evals else None,
                "score_dem": dem_score.get(c["name"]) if c["name"] in evals else None}
             for c in order]
 
@@ -964,13 +1030,15 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
             verify: pd.DataFrame, dcfg: dict) -> dict:
     """The named effect (or none), with the DEM gaps and features before and after."""
     prob = Problem(measured, tests, runs, dcfg)
-    curves = _dem_curves(verify)
+    draws = _dem_draws(verify)
+    seed, judge = int(dcfg["seed"]), [int(s) for s in dcfg.get("verify_seeds", [])]
     meas_feat = F.feature_table(prob.meas_curves, prob.top, prob.smooth)
-    before = _evaluate(prob, tests, curves["baseline"], meas_feat)
+    before = _evaluate(prob, tests, draws["baseline"], meas_feat, seed, judge)
     n = int(fitres["n_residuals"])
-    # the surrogate preselects; among the candidates run by DEM the DEM BIC decides
-    evals = {c["name"]: _evaluate(prob, tests, curves[c["name"]], meas_feat)
-             for c in fitres["candidates"] if c["name"] in curves}
+    # the surrogate preselects; among the candidates run by DEM the DEM BIC decides, on the
+    # verify seeds' packings: the fits picked their points on the design seed's runs
+    evals = {c["name"]: _evaluate(prob, tests, draws[c["name"]], meas_feat, seed, judge)
+             for c in fitres["candidates"] if c["name"] in draws}
     k_of = {c["name"]: int(c["n_params"]) for c in fitres["candidates"]}
     dem_score = {name: _bic(n * e["gap"] ** 2, n, k_of[name]) for name, e in evals.items()}
     dem_score["baseline"] = _bic(n * before["gap"] ** 2, n, 1)
@@ -1005,6 +1073,11 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
         "gap_before": before["gap"],
         "gap_after": after["gap"],
         "gap_reduction": 1.0 - after["gap"] / before["gap"] if before["gap"] > 0 else 0.0,
+        "design_seed": seed,
+        "verify_seeds": [s for s in judge if s in draws["baseline"]],
+        "gap_before_design_seed": before["gap_design_seed"],
+        "gap_after_design_seed": after["gap_design_seed"],
+        "gaps_by_seed": {k: e["gap_by_seed"] for k, e in {"baseline": before, **evals}.items()},
         "none_reasons": reasons,
         "pair_reasons": pair_reasons,
         "named_effects": [] if named == "none" else list(best.get("effects", [best["name"]])),

@@ -116,6 +116,9 @@ def test_design_shares_the_baseline_and_counts_runs():
     ({"effects": {"friction": {"levels": [-30]}}}, "discrepancy.effects.friction"),
     ({"candidates": ["shape"]}, "discrepancy.candidates"),
     ({"none_factor": 0.5}, "discrepancy.none_factor"),
+    ({"verify_seeds": [3, 6]}, "discrepancy.verify_seeds"),
+    ({"verify_seeds": [1]}, "discrepancy.verify_seeds"),
+    ({"noise_seeds": [2]}, "discrepancy.noise_seeds"),
 ])
 def test_bad_settings_fail_with_the_setting_named(over, msg):
     with pytest.raises(burrow_config.ConfigError, match=msg.replace(".", r"\.")):
@@ -229,6 +232,37 @@ def test_the_null_reference_keeps_packing_noise_from_being_named(tmp_path):
     assert rep["named_effect"] == "none", rep["none_reasons"]
     assert len(rep["noise"]["null_explained"]) == len(d["noise_seeds"])
     assert any("noise seeds" in r for r in rep["none_reasons"]), rep["none_reasons"]
+
+
+def test_a_lucky_design_packing_is_not_named_on_fresh_packings(tmp_path):
+    """The winner's curse: on the design seed's packing, any shear stiffness other than the
+    baseline's happens to give the data's curves (a stronger sand, which no candidate here
+    makes); on every other packing it changes nothing. Judged on that packing alone
+    (verify_seeds empty), stiffness is named; judged on the fresh packings, nothing is."""
+    d = dcfg_default()
+    d["candidates"] = ["stiffness", "damping"]
+    truth = L.EFFECTS["friction"].params(L.baseline_params(d["baseline"]), 33.0)
+    f = _analytic_case(tmp_path, truth, "lucky")
+    kr = d["baseline"]["kratio"]
+
+    def lucky(params, sigma3_kPa, seed=1, **_):
+        if int(seed) == int(d["seed"]) and abs(params["kratio"] - kr) > 1e-9:
+            return _analytic_triaxial(truth, sigma3_kPa, seed=7)        # the data's own curves
+        return _analytic_triaxial(dict(params, kratio=kr), sigma3_kPa, seed=seed)
+
+    fixed = dict(d, adaptive_rounds=0, pair_top=0, corrections=1)
+    on_design = W.run_all(f, dict(fixed, verify_seeds=[]), tmp_path / "design_seed",
+                          model=W.DemModel(simulate=lucky), workers=1)
+    assert on_design["named_effect"] == "stiffness", on_design["none_reasons"]
+    rep = W.run_all(f, fixed, tmp_path / "fresh", model=W.DemModel(simulate=lucky), workers=1)
+    assert rep["named_effect"] == "none", rep["ranking"][:2]
+    assert rep["verify_seeds"] == d["verify_seeds"] and rep["noise"]["null_reference"] == "out_of_sample"
+    stiff = next(r for r in rep["ranking"] if r["name"] == "stiffness")
+    by = rep["gaps_by_seed"]["stiffness"]
+    assert sorted(by) == sorted(d["verify_seeds"])
+    assert stiff["gap_dem"] == pytest.approx(np.sqrt(np.mean(np.square(list(by.values())))))
+    assert stiff["gap_dem_design_seed"] < 0.2 * stiff["gap_dem"]   # the lucky draw, not what decides
+    assert "DEM gaps per packing" in (tmp_path / "fresh" / "report.md").read_text()
 
 
 def test_a_pair_of_effects_is_named_and_its_interaction_corrected(tmp_path):

@@ -44,6 +44,20 @@ properties:
         description: >-
           Extra packing seeds of the baseline (E* at its configured value): their spread
           against `seed` is the DEM's own noise. Must differ from `seed`.
+      verify_seeds:
+        type: array
+        minItems: 0
+        maxItems: 10
+        items: {type: integer, minimum: 1, maximum: 1000000}
+        default: [6, 7, 8]
+        description: >-
+          Fresh packings of the verification: every parameter set verified by DEM (the baseline,
+          the best single effects, the best pair) is run again at these seeds, and the verdict's
+          gaps are the RMS over them. The fits and their corrections pick their points on
+          `seed`'s runs, so a gap read there is the best of the draws it was picked from; on
+          packings the fits never saw every candidate is judged alike (the winner's curse).
+          The null references are then read out of sample too (the noise seeds' other
+          packings). Must differ from `seed` and the noise seeds; empty = judge on `seed`'s runs.
       sigma3_round_kPa:
         type: number
         minimum: 0
@@ -320,7 +334,8 @@ properties:
           `none` is named when the gap the best candidate explains by DEM, sqrt(gap_before^2 -
           gap_after^2), is at most none_factor x the RMS of what that candidate explains on the
           noise seeds' own curves (the baseline at other packings, where nothing is missing;
-          fitted through the same surrogates). `gap_within_noise` reports the baseline's gap
+          fitted through the same surrogates; with verify_seeds each seed's fit is judged on the
+          other noise seeds' packings, as the data's are on the verify seeds). `gap_within_noise` reports the baseline's gap
           against none_factor x the noise floor sqrt(DEM seed gap^2 + measurement noise^2).
       feature_tolerance:
         type: number
