@@ -18,9 +18,12 @@ once by :func:`run_all`):
    (n = all grid points of both channels of every test; k = 1 for the
    baseline, 2 for a candidate); beside it the leave-one-pressure-out
    cross-validated gap.
-3. :func:`verify_jobs` -- the baseline, the winner and the runner-up at their
-   fitted parameters are run with DEM: ``gap_before`` and ``gap_after`` are
-   these DEM gaps, never surrogate values.
+3. :func:`verify_jobs` -- the baseline, the winner and the runner-up (and the
+   best pair) at their fitted parameters are run with DEM, on the design seed
+   and on the ``verify_seeds`` packings that no fit saw: ``gap_before`` and
+   ``gap_after`` are the RMS of these DEM gaps over the fresh packings (the
+   design seed's, where the fits picked their points, would favour the
+   candidate with the most draws), never surrogate values.
 4. :func:`verdict` -- the named effect is the lowest-BIC candidate (among
    those run by DEM, by the BIC of their DEM residuals), or ``none`` when the
    baseline's DEM gap is within ``none_factor`` times the noise floor
