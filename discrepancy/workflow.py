@@ -718,7 +718,12 @@ def fit_adaptive(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: 
 
 
 def _leader(res: dict, kind: str):
-    return next((c for c in res["candidates"] if c.get("kind") == kind and not c.get("degenerate")), None)
+    return next(iter(_leaders(res, kind, 1)), None)
+
+
+def _leaders(res: dict, kind: str, k: int) -> list[dict]:
+    """The k best candidates of a kind (single or pair), by the current score."""
+    return [c for c in res["candidates"] if c.get("kind") == kind and not c.get("degenerate")][:k]
 
 
 def _point(c: dict) -> list[float]:
@@ -727,20 +732,23 @@ def _point(c: dict) -> list[float]:
 
 
 def _correct(measured, tests, runs, dcfg, res, model, workers):
-    """Defect corrections of the best single effect and of the best pair: run each by
-    DEM at its fit, add the difference from its surrogate to it, fit again
-    (``corrections`` DEM runs each at most, or until the fit stops moving);
-    each is then the run point with the smallest DEM gap.
+    """Defect corrections of the single effects and the pair that the verification
+    runs (the best single effect, the runner-up with ``verify_runner_up``, the best
+    pair): run each by DEM at its fit, add the difference from its surrogate to
+    it, fit again (``corrections`` DEM runs each at most, or until the fit stops
+    moving); each is then the run point with the smallest DEM gap.
 
     The surrogates are interpolations (and, for a pair, a sum of two effects'
     changes); the runs at the fits show how far off they are there, and the next
-    fit sees it. Both contenders get the same number of runs, so a pair does not
-    win on a better-refined fit alone. A 400-particle specimen's curves are not
-    smooth in its parameters, so the fits need not converge: of the points run,
-    the best by DEM is kept (every one of them is a DEM run, and the
-    verification runs it again). The two contenders go in step: a round's runs
-    of both are one batch (six runs keep two workers busy where three leave one
-    idle half the time), and one fit after it moves both; a candidate's fit
+    fit sees it. Every contender gets the same number of runs, so none wins on a
+    better-refined fit alone (a runner-up left uncorrected keeps a surrogate
+    fit that its DEM run can miss by a factor of two). A 400-particle specimen's
+    curves are not smooth in its parameters, so the fits need not converge: of
+    the points run, the best by DEM is kept (every one of them is a DEM run; the
+    best of several draws on one packing flatters it, which is why the
+    verification judges it on fresh packings). The contenders go in step: a
+    round's runs of all of them are one batch (more runs than workers keep both
+    workers busy), and one fit after it moves them all; a candidate's fit
     depends only on its own corrections, so each moves as it would alone.
     Returns the fit, the runs (tables) and one record per correction.
     """
@@ -749,10 +757,9 @@ def _correct(measured, tests, runs, dcfg, res, model, workers):
     offsets, tables, log = {}, [], []
     s3s = sorted(set(float(v) for v in tests.values()))
     kinds = {}
-    for kind in ("single", "pair"):
-        first = _leader(res, kind)
-        if first is not None:
-            kinds[first["name"]] = kind
+    for kind, k in (("single", 2 if dcfg["verify_runner_up"] else 1), ("pair", 1)):
+        for c in _leaders(res, kind, k):
+            kinds[c["name"]] = kind
     mine = {name: [] for name in kinds}
     live = list(kinds)
     prob = Problem(measured, tests, runs, dcfg)

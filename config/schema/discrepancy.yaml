@@ -319,12 +319,13 @@ properties:
         maximum: 8
         default: 4
         description: >-
-          DEM runs of the best single effect and of the best pair at their fits (defect
+          DEM runs of the best single effect (and its runner-up with verify_runner_up) and of the
+          best pair at their fits (defect
           corrections): each run's difference from the candidate's surrogate is added to it as a
           linear correction through its runs so far, and it is fitted again, up to this many runs
           each or until the fit moves by less than 2 % of its box; each is then its run point with
-          the smallest DEM gap (0 = the surrogate fits only). Both contenders get the same runs, so
-          a pair does not win on a better-refined fit alone.
+          the smallest DEM gap (0 = the surrogate fits only). Every contender gets the same runs, so
+          none wins on a better-refined fit alone.
       none_factor:
         type: number
         minimum: 1
