@@ -22,10 +22,6 @@ def check_discrepancy(cfg: dict) -> None:
         raise ConfigError(
             f"invalid setting discrepancy.verify_seeds: {d['verify_seeds']} shares {clash} with discrepancy.seed "
             f"or discrepancy.noise_seeds (allowed: packings that neither the fits nor the noise floor use)")
-    if d["verify_seeds"] and len(d["noise_seeds"]) < 2:
-        raise ConfigError(
-            f"invalid setting discrepancy.noise_seeds: {d['noise_seeds']} (allowed with verify_seeds: at least "
-            "2 seeds, since the out-of-sample null reference judges each noise seed's fit on the others)")
     mu = float(d["baseline"]["friction_deg"])
     for off in d["effects"]["friction"]["levels"]:
         if not 0.0 < mu + float(off) <= 60.0:

@@ -114,10 +114,8 @@ def markdown(rep: dict) -> str:
         by = nz.get("null_explained_by", {}).get(rep["best_candidate"], nz["null_explained"])
         L.append(f"- explained gap sqrt(before^2 - after^2) by DEM ({rep['best_candidate']}): "
                  f"{rep['explained_gap']:.4f}; on the noise seeds' own curves (nothing missing) it explains "
-                 f"{', '.join(format(v, '.4f') for v in by)} (RMS {rep['null_explained_rms']:.4f}"
-                 + ("; each seed's fit judged on the other seeds' packings"
-                    if nz.get("null_reference") == "out_of_sample" else "")
-                 + f"); `none` unless the data's exceeds {rep['none_factor']} x that RMS")
+                 f"{', '.join(format(v, '.4f') for v in by)} (RMS {rep['null_explained_rms']:.4f}); `none` unless "
+                 f"the data's exceeds {rep['none_factor']} x that RMS")
     if rep.get("state"):
         from .state import describe
         L.append(f"- packing state: {describe(rep['state'])}")

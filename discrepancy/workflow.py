@@ -487,26 +487,19 @@ def _null_explained(prob: Problem, pts: dict, dcfg: dict, bsur: GridSurrogate, s
     ``none_factor`` times its RMS over the seeds. Pairs are fitted there
     without their defect corrections (fitted to the data's own runs, far from
     the seeds' fits).
-
-    With ``verify_seeds`` the data's gaps are read on packings its fits never
-    saw, and so is this reference: each seed's fits are judged on the other
-    noise seeds' packings (:func:`_out_of_sample_gap`), so that neither side
-    counts the packing that a fit absorbs where it was fitted.
     """
     n = len(prob.target)
     explained, best = [], []
     surrogates = {k: (v.uncorrected() if isinstance(v, PairSurrogate) else v) for k, v in surrogates.items()}
     by = {name: [] for name in surrogates}
     extra = {name: [] for name, sur in surrogates.items() if isinstance(sur, PairSurrogate)}
-    seeds = [int(s) for s in dcfg["noise_seeds"] if ("seeds", 0.0, 0.0, int(s)) in pts]
-    rows = {s: prob.vector(pts[("seeds", 0.0, 0.0, s)]) for s in seeds}
-    design_row = bsur.values[list(bsur.u).index(0.0), 0] if 0.0 in list(bsur.u) else None
-    oos = bool(dcfg.get("verify_seeds")) and design_row is not None and len(seeds) >= 2
-    for s in seeds:
-        target = rows[s]
-        shifts = [rows[o] - design_row for o in seeds if o != s] if oos else None
-        g0 = _judged_gap(bsur, target, prob.weights, shifts, fix_t=0.0)
-        fits = {name: _judged_gap(sur, target, prob.weights, shifts) for name, sur in surrogates.items()}
+    for s in dcfg["noise_seeds"]:
+        key = ("seeds", 0.0, 0.0, int(s))
+        if key not in pts:
+            continue
+        target = prob.vector(pts[key])
+        g0 = math.sqrt(bsur.fit(target, prob.weights, fix_t=0.0)[2] / n)
+        fits = {name: math.sqrt(sur.fit(target, prob.weights)[-1] / n) for name, sur in surrogates.items()}
         for name, g in fits.items():
             by[name].append(math.sqrt(max(0.0, g0 ** 2 - g ** 2)))
             if isinstance(surrogates[name], PairSurrogate):
@@ -520,28 +513,9 @@ def _null_explained(prob: Problem, pts: dict, dcfg: dict, bsur: GridSurrogate, s
     def rms(v):
         return float(np.sqrt(np.mean(np.square(v)))) if v else 0.0
 
-    return {"null_reference": "out_of_sample" if oos else "in_sample",
-            "null_explained": explained, "null_best": best, "null_explained_rms": rms(explained),
+    return {"null_explained": explained, "null_best": best, "null_explained_rms": rms(explained),
             "null_explained_by": by, "null_explained_rms_by": {k: rms(v) for k, v in by.items()},
             "null_extra_by": extra, "null_extra_rms_by": {k: rms(v) for k, v in extra.items()}}
-
-
-def _out_of_sample_gap(pred: np.ndarray, target: np.ndarray, weights: np.ndarray, shifts) -> float:
-    """The gap of a fit's prediction judged on other packings: moved by each packing's own
-    deviation from the design seed's (``shifts``), RMS over them."""
-    r = np.array([(pred + d - target) * weights for d in shifts])
-    return float(np.sqrt(np.mean(r ** 2)))
-
-
-def _judged_gap(sur, target: np.ndarray, weights: np.ndarray, shifts=None, fix_t=None) -> float:
-    """A surrogate's fit to ``target``: its gap there, or (``shifts``) judged on other packings."""
-    if isinstance(sur, PairSurrogate):
-        *z, rss = sur.fit(target, weights)
-    else:
-        *z, rss = sur.fit(target, weights, fix_t=fix_t)
-    if not shifts:
-        return math.sqrt(rss / len(target))
-    return _out_of_sample_gap(sur(*z), target, weights, shifts)
 
 
 def _at_bound(v, bounds, tol=1e-6):
@@ -836,12 +810,6 @@ def _correct(measured, tests, runs, dcfg, res, model, workers):
     return res, tables, log
 
 
-def _design_row(runs: pd.DataFrame, prob: Problem, dcfg: dict):
-    """The baseline at E* x 1 on the design seed, as a residual vector (None if not run)."""
-    cur = _point_curves(runs).get(("baseline", 0.0, 0.0, int(dcfg["seed"])))
-    return None if cur is None else prob.vector(cur)
-
-
 def _pair_null(measured, tests, runs, dcfg, res, model, workers):
     """What a second effect explains where only the first is present.
 
@@ -866,26 +834,17 @@ def _pair_null(measured, tests, runs, dcfg, res, model, workers):
     prob = Problem(measured, tests, runs, dcfg)
     if not np.allclose(Problem(measured, tests, pd.concat([runs, t], ignore_index=True), dcfg).grid, prob.grid):
         return res, [t]  # a shorter run changed the grid: no reference (the seeds' one applies)
+    n = len(prob.target)
     sur1 = res["_surrogates"][single["name"]].uncorrected()
     sur2 = res["_surrogates"][pair["name"]].uncorrected()
-    targets = {int(seed): prob.vector({float(s3): d for s3, d in g.groupby("sigma3_kPa")})
-               for seed, g in t.groupby("seed", sort=False)}
-    oos = bool(dcfg.get("verify_seeds")) and len(targets) >= 2
-    design_row = _design_row(runs, prob, dcfg)
-    oos = oos and design_row is not None
-    pts = _point_curves(runs)
-    rows = {int(s): prob.vector(pts[("seeds", 0.0, 0.0, int(s))]) for s in targets
-            if ("seeds", 0.0, 0.0, int(s)) in pts} if oos else {}
     extra = []
-    for seed, target in targets.items():
-        # out of sample: judged on the other noise seeds' packings, as the data's pair is on verify_seeds
-        shifts = [rows[o] - design_row for o in rows if o != seed] if oos else None
-        g1 = _judged_gap(sur1, target, prob.weights, shifts)
-        g2 = _judged_gap(sur2, target, prob.weights, shifts)
+    for seed, g in t.groupby("seed", sort=False):
+        target = prob.vector({float(s3): d for s3, d in g.groupby("sigma3_kPa")})
+        g1 = math.sqrt(sur1.fit(target, prob.weights)[-1] / n)
+        g2 = math.sqrt(sur2.fit(target, prob.weights)[-1] / n)
         extra.append(math.sqrt(max(0.0, g1 ** 2 - g2 ** 2)))
     res["noise"] = {**res["noise"], "pair_null": {
         "single": single["name"], "pair": pair["name"], "seeds": [int(v) for v in dcfg["noise_seeds"]],
-        "reference": "out_of_sample" if oos and rows else "in_sample",
         "extra": extra, "extra_rms": float(np.sqrt(np.mean(np.square(extra))))}}
     return res, [t]
 

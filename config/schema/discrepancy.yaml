@@ -56,8 +56,9 @@ properties:
           gaps are the RMS over them. The fits and their corrections pick their points on
           `seed`'s runs, so a gap read there is the best of the draws it was picked from; on
           packings the fits never saw every candidate is judged alike (the winner's curse).
-          The null references are then read out of sample too (the noise seeds' other
-          packings). Must differ from `seed` and the noise seeds; empty = judge on `seed`'s runs.
+          The null references stay in sample (what a fit absorbs of the packing it is fitted
+          to: an upper bound). Must differ from `seed` and the noise seeds; empty = judge on
+          `seed`'s runs.
       sigma3_round_kPa:
         type: number
         minimum: 0
@@ -335,8 +336,7 @@ properties:
           `none` is named when the gap the best candidate explains by DEM, sqrt(gap_before^2 -
           gap_after^2), is at most none_factor x the RMS of what that candidate explains on the
           noise seeds' own curves (the baseline at other packings, where nothing is missing;
-          fitted through the same surrogates; with verify_seeds each seed's fit is judged on the
-          other noise seeds' packings, as the data's are on the verify seeds). `gap_within_noise` reports the baseline's gap
+          fitted through the same surrogates). `gap_within_noise` reports the baseline's gap
           against none_factor x the noise floor sqrt(DEM seed gap^2 + measurement noise^2).
       feature_tolerance:
         type: number
