@@ -11,7 +11,7 @@ this 2-core machine: 122 triaxial runs, 1,117 s for the three workflow tests; th
 snakemake test then took 81 s on the fixture's cache. On 2026-12-17, with the triaxial
 deck that evaluates each plate stress once per step: 1,070 s and 31 s (a held-out run
 beside it for part of the time). Later that day, with the verification on three fresh
-packings (48 more runs over the three datasets), on a fresh machine: 719 + 277 + 342 s
+packings (36 more runs over the three datasets), on a fresh machine: 719 + 277 + 342 s
 and 40 s (a held-out run at nice 19 beside them). BURROW_DISCREPANCY_WORKERS=1
 runs one at a time. Set BURROW_DISCREPANCY_CACHE to a folder to keep the DEM cache
 between sessions (the snakemake test then reuses it).
