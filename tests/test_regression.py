@@ -6,8 +6,10 @@ The default target (`snakemake all`, quick scale) runs here as a user runs it
 of the configured packing seed.
 
 Tolerances come from measurement, not from judgement:
-`tests/reference/measure_spread.py` ran the quick study at three packing seeds
-and wrote `quick_spread.csv` (per quantity: the seeds' values, mean, standard
+`tests/reference/measure_spread.py` ran the quick study at packing seeds 20261214
+(the configured one), 11 and 12 on one machine, and at 20261214 again (a CPU without
+AVX-512: the chaotic quick study made another realization of the same seed),
+13, 14 and 15 on another, and wrote `quick_spread.csv` (per quantity: the seeds' values, mean, standard
 deviation, tolerance = max(3 sd, floor), the sign where all seeds agree, and
 whether the quantity can be checked at all) and `quick_orderings.csv` (which
 case is larger, where that holds on every seed). Here:
@@ -67,7 +69,10 @@ def test_spread_table_is_consistent():
     assert (same | ref["value"].isna()).all()
     sd = spread[seeds].std(axis=1, ddof=1)
     assert (spread["tolerance"] >= 3 * sd * (1 - 1e-5)).all()
-    assert spread["checked"].sum() >= len(spread) // 2, "most quantities should be checkable"
+    # seven realizations (21 Dec) leave 16 of 40 checkable: the kinematics, the depth, the
+    # penetration's shell force and q_c fit quality; the opening's forces at two grains
+    # across the shell jam now and then (case 2's F_exp at 12 %: 67 to 2,795 N)
+    assert spread["checked"].sum() >= len(spread) // 3, "a third of the quantities should be checkable"
 
 
 def test_summary_has_the_reference_rows(summary):

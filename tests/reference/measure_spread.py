@@ -2,11 +2,16 @@
 
 Run once, outside CI, whenever the model changes what the quick study produces:
 
-    .venv/bin/python tests/reference/measure_spread.py [--seeds 20261214 11 12]
+    .venv/bin/python tests/reference/measure_spread.py [--seeds 20261214 11 12] [--reuse]
 
 For each packing seed (``sample.seed``) the quick study (``snakemake all``) runs
 in a fresh copy of the repository (its own ``results/``, the engine linked), and
 its ``summary.csv`` is kept as ``tests/reference/spread/summary_seed<S>.csv``.
+A seed written ``S-LABEL`` (e.g. ``20261214-x86v3``) is the same packing seed
+run on another machine, kept as ``summary_seed<S>-<LABEL>.csv``: the quick study
+is chaotic, so a CPU whose maths library rounds one last bit otherwise (numpy's
+and glibc's SIMD paths are chosen at run time) makes another realization of
+the same seed, and it counts in the spread as one more sample.
 Then, per (case, quantity):
 
 * mean, sample standard deviation, min, max over the seeds;
@@ -28,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -57,22 +63,32 @@ def repo_copy(dest: Path) -> None:
     os.symlink(os.path.realpath(REPO / "results" / "engine" / "liggghts"), dest / "results" / "engine" / "liggghts")
 
 
-def run_seed(seed: int, cores: int) -> pd.DataFrame:
+def seed_run(text: str) -> str:
+    """``S`` or ``S-LABEL``: a packing seed, and the machine it ran on when not this one's first run."""
+    if not re.fullmatch(r"\d+(-[A-Za-z0-9_]+)?", text):
+        raise argparse.ArgumentTypeError(f"--seeds: {text!r} is not S or S-LABEL (S an integer, LABEL letters, "
+                                         "digits and _)")
+    return text
+
+
+def run_seed(run: str, cores: int) -> pd.DataFrame:
+    """The quick study of packing seed ``run`` (``S`` or ``S-LABEL``); its summary kept in spread/."""
+    seed = int(run.split("-", 1)[0])
     snake = Path(sys.executable).with_name("snakemake")
-    with tempfile.TemporaryDirectory(prefix=f"spread_{seed}_") as tmp:
+    with tempfile.TemporaryDirectory(prefix=f"spread_{run}_") as tmp:
         work = Path(tmp)
         repo_copy(work)
         env = dict(os.environ, PYTHONPATH=str(work))
-        log = SPREAD_DIR / f"seed{seed}.log"
+        log = SPREAD_DIR / f"seed{run}.log"
         with open(log, "w") as fh:
             subprocess.run([str(snake), "--cores", str(cores), "--config", "scale=quick", f"sample={{seed: {seed}}}",
                             "--", "all"], cwd=work, env=env, check=True, stdout=fh, stderr=subprocess.STDOUT)
-        out = SPREAD_DIR / f"summary_seed{seed}.csv"
+        out = SPREAD_DIR / f"summary_seed{run}.csv"
         shutil.copyfile(work / "results" / "quick" / "summary.csv", out)
     return pd.read_csv(out)
 
 
-def spread_table(tables: dict[int, pd.DataFrame]) -> pd.DataFrame:
+def spread_table(tables: dict[str, pd.DataFrame]) -> pd.DataFrame:
     seeds = list(tables)
     key = ["case", "quantity"]
     base = tables[seeds[0]][key + ["unit"]].copy()
@@ -92,7 +108,7 @@ def spread_table(tables: dict[int, pd.DataFrame]) -> pd.DataFrame:
     return base
 
 
-def orderings(tables: dict[int, pd.DataFrame], cases=("case1", "case2")) -> pd.DataFrame:
+def orderings(tables: dict[str, pd.DataFrame], cases=("case1", "case2")) -> pd.DataFrame:
     rows = []
     a, b = cases
     quantities = tables[next(iter(tables))]["quantity"].unique()
@@ -114,7 +130,8 @@ def orderings(tables: dict[int, pd.DataFrame], cases=("case1", "case2")) -> pd.D
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[20261214, 11, 12])
+    ap.add_argument("--seeds", type=seed_run, nargs="+", default=["20261214", "11", "12"],
+                    help="packing seeds S, or S-LABEL for seed S's run on another machine; the first is the reference")
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--reuse", action="store_true", help="use the summaries already in spread/")
     args = ap.parse_args(argv)
