@@ -70,7 +70,7 @@ def test_spread_table_is_consistent():
     sd = spread[seeds].std(axis=1, ddof=1)
     assert (spread["tolerance"] >= 3 * sd * (1 - 1e-5)).all()
     # seven realizations (21 Dec) leave 16 of 40 checkable: the kinematics, the depth, the
-    # penetration's shell force and q_c fit quality; the opening's forces at two grains
+    # penetration's shell force, q_c fit quality and case 1's lowest uplift F_s; the opening's forces at two grains
     # across the shell jam now and then (case 2's F_exp at 12 %: 67 to 2,795 N)
     assert spread["checked"].sum() >= len(spread) // 3, "a third of the quantities should be checkable"
 

@@ -2,7 +2,7 @@
 
 Run once, outside CI, whenever the model changes what the quick study produces:
 
-    .venv/bin/python tests/reference/measure_spread.py [--seeds 20261214 11 12] [--reuse]
+    .venv/bin/python tests/reference/measure_spread.py [--seeds 20261214 11 12 13 14 15] [--reuse]
 
 For each packing seed (``sample.seed``) the quick study (``snakemake all``) runs
 in a fresh copy of the repository (its own ``results/``, the engine linked), and
@@ -11,7 +11,8 @@ A seed written ``S-LABEL`` (e.g. ``20261214-x86v3``) is the same packing seed
 run on another machine, kept as ``summary_seed<S>-<LABEL>.csv``: the quick study
 is chaotic, so a CPU whose maths library rounds one last bit otherwise (numpy's
 and glibc's SIMD paths are chosen at run time) makes another realization of
-the same seed, and it counts in the spread as one more sample.
+the same seed, and it counts in the spread as one more sample. Three seeds were
+too few: a fourth realization gave 15x their mean (case 2's F_exp at 12 %: 2,795 N against 190 N).
 Then, per (case, quantity):
 
 * mean, sample standard deviation, min, max over the seeds;
@@ -64,7 +65,7 @@ def repo_copy(dest: Path) -> None:
 
 
 def seed_run(text: str) -> str:
-    """``S`` or ``S-LABEL``: a packing seed, and the machine it ran on when not this one's first run."""
+    """``S`` (a packing seed) or ``S-LABEL`` (seed S's run on another machine, LABEL naming it)."""
     if not re.fullmatch(r"\d+(-[A-Za-z0-9_]+)?", text):
         raise argparse.ArgumentTypeError(f"--seeds: {text!r} is not S or S-LABEL (S an integer, LABEL letters, "
                                          "digits and _)")
@@ -130,7 +131,7 @@ def orderings(tables: dict[str, pd.DataFrame], cases=("case1", "case2")) -> pd.D
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seeds", type=seed_run, nargs="+", default=["20261214", "11", "12"],
+    ap.add_argument("--seeds", type=seed_run, nargs="+", default=["20261214", "11", "12", "13", "14", "15"],
                     help="packing seeds S, or S-LABEL for seed S's run on another machine; the first is the reference")
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--reuse", action="store_true", help="use the summaries already in spread/")
