@@ -73,7 +73,34 @@ def _row(name: str, rep: dict, truth: dict | None, seconds: float) -> dict:
             row["theta_found"] = found[k]
             row["theta_rel_error"] = found[k] / truth["parameters"][k] - 1
             row["theta_errors"] = json.dumps({p: round(v / truth["parameters"][p] - 1, 4) for p, v in found.items()})
+        row.update(_truth_in_range(rep, truth))
     return row
+
+
+def _truth_in_range(rep: dict, truth: dict) -> dict:
+    """Whether the truth lies in what the data cannot exclude (workflow.consistent_ranges):
+    the hidden effect's parameter and E* in that effect's ranges, or E* in the baseline's
+    for a null case. Pairs: not given (the ranges are per single effect)."""
+    ranges = rep.get("consistent_ranges") or {}
+    effect = truth["hidden_effect"]
+    key = "baseline" if effect == "none" else effect
+    if key not in ranges:
+        return {}
+    cr = ranges[key]
+    e = cr["effective_modulus_Pa"]
+    out = {"E_range": _span(e),
+           "E_truth_in_range": bool(e["low"] <= truth["effective_modulus_Pa"] <= e["high"])}
+    if effect != "none":
+        par = cr["parameter"]
+        r, v = cr[par], truth["parameters"][par]
+        out.update(theta_range=_span(r), theta_truth_in_range=bool(r["low"] <= v <= r["high"]),
+                   theta_range_has_off=bool(r["includes_off"]))
+    return out
+
+
+def _span(r: dict) -> str:
+    """A range as text; "<=" and "+" where it reaches the design box's edge (open there)."""
+    return f"{'<=' if r['open_low'] else ''}{r['low']:.3g} to {r['high']:.3g}{'+' if r['open_high'] else ''}"
 
 
 def per_test(name: str, rep: dict) -> list[dict]:
@@ -112,8 +139,9 @@ def run_case(name: str, dcfg: dict, out: Path, model, workers: int) -> dict:
 
 
 def markdown(table: pd.DataFrame) -> str:
-    L = ["| case | truth | specimen | named | parameter found (truth) | E* error | gap before -> after | floor | at bound |",
-         "|---|---|---|---|---|---|---|---|---|"]
+    L = ["| case | truth | specimen | named | parameter found (truth) | E* error | gap before -> after | floor | at bound "
+         "| truth's range: parameter (truth inside) | E* (truth inside) |",
+         "|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in table.iterrows():
         th = ""
         errs = json.loads(r["theta_errors"]) if isinstance(r.get("theta_errors"), str) else {}
@@ -128,8 +156,16 @@ def markdown(table: pd.DataFrame) -> str:
                 if pd.notna(r.get("void_ratio")) else "")
         L.append(f"| {r['case']} | {r['truth']} | {spec} | {r['named']} | {th} | {e} | "
                  f"{r['gap_before']:.3f} -> {r['gap_after']:.3f} ({100 * r['gap_reduction']:.0f} %) | "
-                 f"{r['noise_floor']:.3f} | {'yes' if r['at_bound'] else ''} |")
+                 f"{r['noise_floor']:.3f} | {'yes' if r['at_bound'] else ''} | {_inside(r, 'theta')} | "
+                 f"{_inside(r, 'E')} |")
     return "\n".join(L) + "\n"
+
+
+def _inside(r, what: str) -> str:
+    rng, inside = r.get(f"{what}_range"), r.get(f"{what}_truth_in_range")
+    if not isinstance(rng, str):
+        return ""
+    return f"{rng} ({'yes' if inside in (True, 'True') else 'no'})"
 
 
 def main(argv=None) -> int:

@@ -128,6 +128,7 @@ def markdown(rep: dict) -> str:
                  + ("; kept" if c.get("kept") else "")
                  + (f"; refitted to {_fmt_params(c['next_parameters'])}" if c.get("next_parameters") else ""))
     L.append(f"- verdict: {rep['verdict_note']}")
+    L += _ranges_summary(rep)
     pn = nz.get("pair_null")
     if pn:
         L.append(f"- second effect where only `{pn['single']}` is present (its fit at the noise seeds' packings): "
@@ -161,6 +162,7 @@ def markdown(rep: dict) -> str:
              f"{'' if b['cv_gap'] is None else format(b['cv_gap'], '.4f')} | {b['score']:.1f} | 0 | "
              f"{rep['baseline_score_dem']:.1f} | {'yes' if b['at_bound'] else ''} |")
     L.append("")
+    L += consistent_section(rep)
     by_seed = rep.get("gaps_by_seed") or {}
     if rep.get("verify_seeds") and by_seed:
         seeds = rep["verify_seeds"]
@@ -207,6 +209,54 @@ def markdown(rep: dict) -> str:
             L.append(f"| {r['test']} | {src} | {r['E50']:.0f} | {r['q_peak']:.1f} | {r['eps_peak']:.4f} | "
                      f"{r['dilatancy']:.3f} | {r['q_residual']:.1f} |")
     return "\n".join(L) + "\n"
+
+
+def _fmt_range(r: dict) -> str:
+    lo = ("<= " if r["open_low"] else "") + f"{r['low']:.4g}"
+    hi = f"{r['high']:.4g}" + (" or more" if r["open_high"] else "")
+    return f"{lo} to {hi}" + ("" if r["contiguous"] else " (not one interval)")
+
+
+def _ranges_summary(rep: dict) -> list[str]:
+    """One line: the named effect's allowed range, or, for `none`, what the data leave open."""
+    cr = rep.get("consistent_ranges") or {}
+    named = rep["named_effect"]
+    if named in cr:
+        c = cr[named]
+        return [f"- the data allow (within the noise; surrogate): {c['parameter']} {_fmt_range(c[c['parameter']])}, "
+                f"E* {_fmt_range(c['effective_modulus_Pa'])} Pa"]
+    if named == "none":
+        open_ = [f"{c['parameter']} {_fmt_range(c[c['parameter']])}"
+                 + ("" if c[c["parameter"]]["includes_off"] else " (not the baseline's value)")
+                 for k, c in cr.items() if k != "baseline"]
+        if open_:
+            return ["- `none` leaves open (each effect alone, within the noise; surrogate): " + "; ".join(open_)]
+    return []
+
+
+def consistent_section(rep: dict) -> list[str]:
+    """The table of what the data cannot exclude (workflow.consistent_ranges)."""
+    cr = {k: v for k, v in (rep.get("consistent_ranges") or {}).items() if v}
+    if not cr:
+        return []
+    L = ["## What the data cannot exclude\n",
+         "Per single effect, the values of its parameter and of E* whose curves fit the data within the noise "
+         "of that effect's best fit: gap^2 <= gap_min^2 + s^2, s = max(floor, gap_min) (a misfit larger than the "
+         "noise widens the range). The floor is the baseline's, or the effect's own packing noise (its DEM runs on "
+         "the fresh packings against the design seed's) where that is larger. Read through the surrogate over the "
+         "design box: \"or more\" or \"<=\": the range reaches the box's edge, so the design does not bound it "
+         "there. \"baseline value inside\": the data do not need the effect.\n",
+         "| effect | parameter range | baseline value inside | E* range (Pa) | best gap (surrogate) | floor | limit |",
+         "|---|---|---|---|---|---|---|"]
+    for name, c in cr.items():
+        par = c.get("parameter")
+        own = "" if c.get("own_floor") is None else f" (own {c['own_floor']:.4f})"
+        L.append(f"| `{name}` | {'' if par is None else par + ' ' + _fmt_range(c[par])} | "
+                 f"{'' if par is None else ('yes' if c[par]['includes_off'] else 'no')} | "
+                 f"{_fmt_range(c['effective_modulus_Pa'])} | {c['gap_min']:.4f} | {c['floor']:.4f}{own} | "
+                 f"{c['gap_limit']:.4f} |")
+    L.append("")
+    return L
 
 
 def _fmt_params(p: dict) -> str:

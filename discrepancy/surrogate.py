@@ -120,6 +120,25 @@ class GridSurrogate:
         v = self.interpolated(u, t)
         return v if self.correction is None else v + self.correction(u, t)
 
+    def rss_on_grid(self, target: np.ndarray, weights: np.ndarray, fix_t: float | None = None,
+                    mask: np.ndarray | None = None, points: int | None = None):
+        """The weighted residual sum of squares on a regular grid over the design box.
+
+        Returns (u_grid, t_grid, rss) with rss[i, j] at (u_grid[i], t_grid[j]);
+        ``fix_t`` makes t_grid that one value. One vectorised evaluation.
+        """
+        keep = np.ones(len(target), bool) if mask is None else mask
+        points = int(points or GRID)
+        (ulo, uhi), (tlo, thi) = self.bounds
+        ug = np.linspace(ulo, uhi, points)
+        tg = np.array([fix_t], float) if fix_t is not None else np.linspace(tlo, thi, points)
+        wu = np.array([local_weights(self.u, u) for u in ug])
+        wt = np.array([local_weights(self.t, t) for t in tg])
+        pred = np.einsum("ai,bj,ijk->abk", wu, wt, self.values[:, :, keep])
+        if self.correction is not None:
+            pred = pred + self.correction.on_grid([ug, tg], keep)
+        return ug, tg, (((pred - target[keep]) * weights[keep]) ** 2).sum(-1)
+
     def fit(self, target: np.ndarray, weights: np.ndarray, fix_t: float | None = None,
             mask: np.ndarray | None = None):
         """Least squares over the design box; returns (u, t, rss).
@@ -137,15 +156,7 @@ class GridSurrogate:
         (ulo, uhi), (tlo, thi) = self.bounds
         # the whole box on a grid first (one vectorised evaluation), then one
         # bounded polish from its best point: a global search that costs one local fit
-        ug = np.linspace(ulo, uhi, GRID)
-        tg = np.array([fix_t], float) if fix_t is not None else np.linspace(tlo, thi, GRID)
-        wu = np.array([local_weights(self.u, u) for u in ug])
-        wt = np.array([local_weights(self.t, t) for t in tg])
-        vals = self.values[:, :, keep]
-        pred = np.einsum("ai,bj,ijk->abk", wu, wt, vals)
-        if self.correction is not None:
-            pred = pred + self.correction.on_grid([ug, tg], keep)
-        grid_rss = (((pred - target[keep]) * weights[keep]) ** 2).sum(-1)
+        ug, tg, grid_rss = self.rss_on_grid(target, weights, fix_t=fix_t, mask=keep)
         a, b = np.unravel_index(int(np.argmin(grid_rss)), grid_rss.shape)
         u0, t0 = float(ug[a]), float(tg[b])
         if fix_t is not None:

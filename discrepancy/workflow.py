@@ -441,7 +441,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
         c["delta_score_vs_baseline"] = c["score"] - baseline["score"]
     # the DEM's own spread and the measurement's noise, in the gap metric
     if noise is not None:
-        return _fit_result(prob, tests, baseline, cands, surrogates, noise)
+        return _fit_result(prob, tests, baseline, cands, surrogates, noise, bsur, base)
     seed_gaps = []
     ref = prob.unstack(base_rows[list(u_levels).index(0.0)]) if 0.0 in list(u_levels) else None
     for s in dcfg["noise_seeds"]:
@@ -453,11 +453,88 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
     null = _null_explained(prob, pts, dcfg, bsur, surrogates)
     return _fit_result(prob, tests, baseline, cands, surrogates,
                        {"measurement": meas, "dem_seed_gap": seed_gap, "dem_seed_gaps": seed_gaps,
-                        "floor": float(math.hypot(seed_gap, meas["gap"])), **null})
+                        "floor": float(math.hypot(seed_gap, meas["gap"])), **null}, bsur, base)
 
 
-def _fit_result(prob, tests, baseline, cands, surrogates, noise) -> dict:
+#: grid points per axis of the profiles of :func:`gap_grid` (the fits' own grid search is coarser)
+PROFILE_POINTS = 161
+
+
+def gap_grid(sur: GridSurrogate, prob: Problem, base: dict, effect: str | None = None) -> dict:
+    """The surrogate's gap on a regular grid over its design box (E* x the effect's
+    parameter; E* alone for the baseline), for :func:`consistent_ranges`.
+
+    ``gap_off``: the best gap over E* at the effect's baseline value (a design level).
+    """
+    fix_t = 0.0 if effect is None else None
+    ug, tg, rss = sur.rss_on_grid(prob.target, prob.weights, fix_t=fix_t, points=PROFILE_POINTS)
+    gap = np.sqrt(rss / len(prob.target))
+    # the two profiles (the best gap over the other axis) hold every projection needed
+    out = {"effect": effect, FREE: (base[FREE] * np.exp(ug)).tolist(),
+           "gap_by_E": np.round(gap.min(axis=1), 6).tolist()}
+    if effect is not None:
+        eff = EFFECTS[effect]
+        off = eff.theta_off(base)
+        _, _, rss_off = sur.rss_on_grid(prob.target, prob.weights, fix_t=_t_of(eff, off, off),
+                                        points=PROFILE_POINTS)
+        out.update(theta=[_theta(eff, off, t) for t in tg], gap_by_theta=np.round(gap.min(axis=0), 6).tolist(),
+                   theta_off=float(off), gap_off=float(np.sqrt(rss_off.min() / len(prob.target))))
+    return out
+
+
+def consistent_ranges(grid: dict, floor: float) -> dict:
+    """What the data cannot exclude: the E* and the effect's parameter whose curves fit
+    the measured ones within the noise of the best fit.
+
+    A point (E*, theta) of the surrogate's grid (:func:`gap_grid`) is consistent when
+    gap^2 <= gap_min^2 + s^2, s = max(floor, gap_min): its curves are no further from
+    the best fit's than another packing's are (``floor``: the seed-to-seed gap with the
+    measurement's noise), or than the best fit is from the data where that misfit is
+    larger (a model that does not fit cannot pin its parameters more finely than it
+    fits). The ranges are the consistent points' projections. Read through the
+    surrogate (the design seed's runs and the corrections); a range that reaches an
+    edge of the box is open there (``open_low``/``open_high``: the design does not
+    bound it), unless that edge is the effect's physical limit.
+    """
+    by_e = np.asarray(grid["gap_by_E"], float)
+    gmin = float(by_e.min())
+    scale = max(float(floor), gmin)
+    limit = math.sqrt(gmin ** 2 + scale ** 2)
+    out = {"gap_min": gmin, "gap_limit": float(limit), "floor": float(floor), "scale": scale,
+           FREE: _range(np.asarray(grid[FREE]), by_e <= limit)}
+    if grid.get("effect") is not None:
+        eff = EFFECTS[grid["effect"]]
+        rng = _range(np.asarray(grid["theta"], float), np.asarray(grid["gap_by_theta"]) <= limit, eff.physical)
+        # inside, the data do not need the effect
+        rng["includes_off"] = bool(grid["gap_off"] <= limit)
+        out[eff.parameter] = rng
+        out["parameter"] = eff.parameter
+    return out
+
+
+def _range(values: np.ndarray, ok: np.ndarray, physical=None) -> dict:
+    """The hull of the consistent values (``ok``), and whether it is open at the box's edges."""
+    idx = np.flatnonzero(ok)
+    lo, hi = float(values[idx[0]]), float(values[idx[-1]])
+
+    def physical_edge(v, side):
+        return physical is not None and math.isclose(v, physical[side], rel_tol=1e-6, abs_tol=1e-9)
+    return {"low": lo, "high": hi,
+            "open_low": bool(ok[0]) and not physical_edge(lo, 0),
+            "open_high": bool(ok[-1]) and not physical_edge(hi, 1),
+            "contiguous": bool(idx[-1] - idx[0] + 1 == len(idx))}
+
+
+def _fit_result(prob, tests, baseline, cands, surrogates, noise, bsur, base) -> dict:
     n = len(prob.target)
+    # every single effect's gap over its box (E*'s alone for the baseline): what the data
+    # cannot exclude, thresholded here at the baseline's floor and in the verdict at each
+    # verified candidate's own packing noise
+    floor = float(noise["floor"])
+    for c, sur, eff in [(baseline, bsur, None)] + [(c, surrogates[c["name"]], c["name"])
+                                                   for c in cands if c["kind"] == "single"]:
+        c["gap_grid"] = gap_grid(sur, prob, base, eff)
+        c["consistent"] = consistent_ranges(c["gap_grid"], floor)
     return {
         "_surrogates": surrogates,   # for the pair corrections; dropped before anything is written
         "criterion": "BIC",
@@ -803,6 +880,9 @@ def _correct(measured, tests, runs, dcfg, res, model, workers):
             else:
                 kept = _single_candidate(name, sur, prob, base, n, old["cv_gap"], at=best["point"])
             kept["kept_correction"] = best["correction"]
+            for k in ("gap_grid", "consistent"):  # the same surrogate over the same box
+                if k in old:
+                    kept[k] = old[k]
             kept["delta_score_vs_baseline"] = kept["score"] - res["baseline"]["score"]
             kept_all[name] = kept
         res["candidates"] = sorted([kept_all.get(c["name"], c) for c in res["candidates"]],
@@ -900,8 +980,13 @@ def _evaluate(prob: Problem, tests: dict, draws: dict, meas_feat: pd.DataFrame, 
     own = F.gap(grids, prob.meas_grid, prob.sq, prob.sv)
     by_seed = {s: F.gap(prob.sim_grids(draws[s]), prob.meas_grid, prob.sq, prob.sv)
                for s in judge_seeds if s in draws}
+    # this parameter set's own packing noise: its fresh packings against the design seed's
+    # curves, as the floor's seed gap is the baseline's noise seeds against its design seed
+    spread = [F.gap(prob.sim_grids(draws[s]), grids, prob.sq, prob.sv) for s in judge_seeds
+              if s in draws and seed in draws]
     return {"gap": float(np.sqrt(np.mean(np.square(list(by_seed.values()))))) if by_seed else own,
             "gap_design_seed": own, "gap_by_seed": by_seed,
+            "seed_gap": float(np.sqrt(np.mean(np.square(spread)))) if spread else None,
             "channels": F.channel_gaps(grids, prob.meas_grid, prob.sq, prob.sv),
             "feature_gaps": F.feature_gaps(feats, meas_feat),
             "features": feats.reset_index().to_dict(orient="records")}
@@ -1072,6 +1157,7 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
                      "score": fitres["baseline"]["score"], "cv_gap": fitres["baseline"]["cv_gap"],
                      "at_bound": fitres["baseline"]["at_bound"]},
         "ranking": _ranking(order, verified, dem_score, evals),
+        "consistent_ranges": _consistent_all(fitres, {"baseline": before, **evals}),
         "features_measured": meas_feat.reset_index().to_dict(orient="records"),
         "features_before": before["features"],
         "features_after": after["features"],
@@ -1087,6 +1173,28 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
         "sigma3_spread": measured.attrs.get("sigma3_spread", {}),
         "grid_top_strain": prob.top,
     }
+
+
+def _consistent_all(fitres: dict, evals: dict) -> dict:
+    """What the data cannot exclude, per single effect and for the baseline's E*.
+
+    The floor of each is the larger of the baseline's (its noise seeds) and, for a
+    parameter set run by DEM on the fresh packings, its own: rolling resistance, for
+    one, makes a specimen's curves vary more from packing to packing than the
+    baseline's do.
+    """
+    nz = fitres["noise"]
+    meas = float(nz["measurement"]["gap"])
+    out = {}
+    for c in [fitres["baseline"], *fitres["candidates"]]:
+        if "gap_grid" not in c:
+            continue
+        own = (evals.get(c["name"]) or {}).get("seed_gap")
+        own_floor = None if own is None else math.hypot(own, meas)
+        floor = max(float(nz["floor"]), own_floor or 0.0)
+        out[c["name"]] = {**consistent_ranges(c["gap_grid"], floor), "own_floor": own_floor,
+                          "baseline_floor": float(nz["floor"])}
+    return out
 
 
 # ------------------------------------------------------------- all in one go

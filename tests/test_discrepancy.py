@@ -89,6 +89,58 @@ def test_lagrange_surrogate_is_exact_for_quadratics_and_fits_back():
     assert rss < 1e-12
 
 
+def _linear_surrogate(alpha, beta, c, u0, t0):
+    """A surrogate whose residuals against a zero target are (alpha (u - u0), beta (t - t0), c):
+    gap^2 = (alpha^2 (u - u0)^2 + beta^2 (t - t0)^2 + c^2) / 3 (friction's box, 7 to 39 deg)."""
+    u = np.log([0.5, 1.0, 2.0])
+    t = np.array([7.0, 27.0, 39.0])
+    vals = np.array([[[alpha * (a - u0), beta * (b - t0), c] for b in t] for a in u])
+    return GridSurrogate(u, t, vals)
+
+
+@pytest.mark.parametrize("floor, c", [(0.05, 0.01), (0.02, 0.1)])
+def test_consistent_ranges_are_the_analytic_interval(floor, c):
+    """gap^2 <= limit^2 = gap_min^2 + s^2, s = max(floor, gap_min): for the surrogate above the
+    range of theta is t0 +- sqrt(3 (limit^2 - g0^2)) / beta and of ln E* the same over alpha
+    (g0 = c / sqrt 3, the exact minimum), to a grid step; with floor > g0 about t0 +- sqrt(3) floor / beta."""
+    alpha, beta, u0, t0 = 2.0, 0.02, 0.1, 20.0
+    sur = _linear_surrogate(alpha, beta, c, u0, t0)
+    prob = type("P", (), {"target": np.zeros(3), "weights": np.ones(3)})()
+    base = {"effective_modulus_Pa": 2e8, "friction_deg": 27.0, "kratio": 5.0}
+    grid = W.gap_grid(sur, prob, base, "friction")
+    g0 = c / math.sqrt(3)
+    cr = W.consistent_ranges(grid, floor)
+    step_t, step_u = 32.0 / (W.PROFILE_POINTS - 1), math.log(4.0) / (W.PROFILE_POINTS - 1)
+    # the grid's best point lies within half a step of (u0, t0) on each axis
+    assert g0 <= cr["gap_min"] <= math.sqrt(g0 ** 2 + ((alpha * step_u) ** 2 + (beta * step_t) ** 2) / 12) + 1e-6
+    s = max(floor, cr["gap_min"])
+    assert cr["scale"] == pytest.approx(s)
+    half_t, half_u = (math.sqrt(3 * (cr["gap_limit"] ** 2 - g0 ** 2)) / k for k in (beta, alpha))
+    assert cr["gap_limit"] ** 2 == pytest.approx(cr["gap_min"] ** 2 + s ** 2)
+    r = cr["friction_deg"]
+    assert r["low"] == pytest.approx(max(7.0, t0 - half_t), abs=step_t)
+    assert r["high"] == pytest.approx(min(39.0, t0 + half_t), abs=step_t)
+    assert r["open_low"] == (t0 - half_t < 7.0) and r["open_high"] == (t0 + half_t > 39.0)
+    assert r["includes_off"] == (abs(27.0 - t0) <= half_t) and r["contiguous"]
+    e = cr["effective_modulus_Pa"]
+    assert math.log(e["low"] / 2e8) == pytest.approx(u0 - half_u, abs=step_u)
+    assert math.log(e["high"] / 2e8) == pytest.approx(u0 + half_u, abs=step_u)
+
+
+def test_a_range_at_a_physical_limit_is_not_open():
+    """Rolling resistance's box starts at its physical limit 0: a range reaching it is bounded."""
+    u = np.log([0.5, 1.0, 2.0])
+    t = np.array([0.0, 0.2, 0.7])
+    vals = np.array([[[0.0, 0.5 * b, 0.05] for b in t] for a in u])   # the gap grows with mu_r
+    prob = type("P", (), {"target": np.zeros(3), "weights": np.ones(3)})()
+    base = {"effective_modulus_Pa": 2e8, "friction_deg": 27.0, "kratio": 5.0}
+    cr = W.consistent_ranges(W.gap_grid(GridSurrogate(u, t, vals), prob, base, "rolling_resistance"), 0.05)
+    r = cr["rolling_friction"]
+    assert r["low"] == 0.0 and not r["open_low"] and r["includes_off"] and not r["open_high"]
+    # E* does nothing here: its range is the whole box, open at both ends
+    assert cr["effective_modulus_Pa"]["open_low"] and cr["effective_modulus_Pa"]["open_high"]
+
+
 def test_every_effect_is_off_at_its_off_value():
     base = L.baseline_params({"effective_modulus_Pa": 2e8, "kratio": 5.0, "friction_deg": 27, "void_ratio": 0.7})
     assert base["rolling_friction"] == 0 and base["cohesion_energy_density_J_m3"] == 0
@@ -221,6 +273,13 @@ def test_a_second_round_refines_at_the_fit(tmp_path):
     assert "friction at every E* level" in added and any("(at the fit)" in a for a in added), added
     assert rep["parameters"]["friction_deg"] == pytest.approx(20.0, abs=0.5)
     assert rep["parameters"]["effective_modulus_Pa"] == pytest.approx(1.4e8, rel=0.10)
+    # what the data cannot exclude: the truth, not the baseline's 27 deg
+    cr = rep["consistent_ranges"]["friction"]
+    assert cr["friction_deg"]["low"] <= 20.0 <= cr["friction_deg"]["high"] < 27.0, cr
+    assert not cr["friction_deg"]["includes_off"]
+    assert cr["effective_modulus_Pa"]["low"] <= 1.4e8 <= cr["effective_modulus_Pa"]["high"], cr
+    assert rep["consistent_ranges"]["baseline"]["gap_min"] > cr["gap_limit"]
+    assert "## What the data cannot exclude" in (tmp_path / "fric" / "report.md").read_text()
 
 
 def test_the_null_reference_keeps_packing_noise_from_being_named(tmp_path):
