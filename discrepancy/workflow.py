@@ -31,7 +31,10 @@ once by :func:`run_all`):
    baseline's BIC, or when the winner's DEM run does not shrink the gap.
    ``verdict_note`` and ``improvement_within_noise`` say when the named
    effect shrinks the gap by less than the noise floor: then the gap is real
-   but no single effect of the library closes it.
+   but no single effect of the library closes it. ``consistent_ranges`` says
+   what the data cannot exclude: per single effect, the values of its
+   parameter and of E* that fit within the noise of its best fit
+   (:func:`consistent_ranges`).
 """
 from __future__ import annotations
 
