@@ -29,6 +29,7 @@ from burrow.triaxial.strength import peak_friction_angle_deg
 
 from . import make_synthetic as MS
 from .library import EFFECTS
+from .report import format_range
 
 #: synthetic cases: effect, its theta (the model's own value), E* multiplier, packing seed, stresses
 SYNTHETIC = {
@@ -88,19 +89,14 @@ def _truth_in_range(rep: dict, truth: dict) -> dict:
         return {}
     cr = ranges[key]
     e = cr["effective_modulus_Pa"]
-    out = {"E_range": _span(e),
+    out = {"E_range": format_range(e),
            "E_truth_in_range": bool(e["low"] <= truth["effective_modulus_Pa"] <= e["high"])}
     if effect != "none":
         par = cr["parameter"]
         r, v = cr[par], truth["parameters"][par]
-        out.update(theta_range=_span(r), theta_truth_in_range=bool(r["low"] <= v <= r["high"]),
+        out.update(theta_range=format_range(r), theta_truth_in_range=bool(r["low"] <= v <= r["high"]),
                    theta_range_has_off=bool(r["includes_off"]))
     return out
-
-
-def _span(r: dict) -> str:
-    """A range as text; "<=" and "+" where it reaches the design box's edge (open there)."""
-    return f"{'<=' if r['open_low'] else ''}{r['low']:.3g} to {r['high']:.3g}{'+' if r['open_high'] else ''}"
 
 
 def per_test(name: str, rep: dict) -> list[dict]:

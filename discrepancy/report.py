@@ -211,7 +211,9 @@ def markdown(rep: dict) -> str:
     return "\n".join(L) + "\n"
 
 
-def _fmt_range(r: dict) -> str:
+def format_range(r: dict) -> str:
+    """A range of workflow.consistent_ranges as text: "<=" and "or more" where it reaches
+    the design box's edge (open there)."""
     lo = ("<= " if r["open_low"] else "") + f"{r['low']:.4g}"
     hi = f"{r['high']:.4g}" + (" or more" if r["open_high"] else "")
     return f"{lo} to {hi}" + ("" if r["contiguous"] else " (not one interval)")
@@ -223,10 +225,10 @@ def _ranges_summary(rep: dict) -> list[str]:
     named = rep["named_effect"]
     if named in cr:
         c = cr[named]
-        return [f"- the data allow (within the noise; surrogate): {c['parameter']} {_fmt_range(c[c['parameter']])}, "
-                f"E* {_fmt_range(c['effective_modulus_Pa'])} Pa"]
+        return [f"- the data allow (within the noise; surrogate): {c['parameter']} {format_range(c[c['parameter']])}, "
+                f"E* {format_range(c['effective_modulus_Pa'])} Pa"]
     if named == "none":
-        open_ = [f"{c['parameter']} {_fmt_range(c[c['parameter']])}"
+        open_ = [f"{c['parameter']} {format_range(c[c['parameter']])}"
                  + ("" if c[c["parameter"]]["includes_off"] else " (not the baseline's value)")
                  for k, c in cr.items() if k != "baseline"]
         if open_:
@@ -251,9 +253,9 @@ def consistent_section(rep: dict) -> list[str]:
     for name, c in cr.items():
         par = c.get("parameter")
         own = "" if c.get("own_floor") is None else f" (own {c['own_floor']:.4f})"
-        L.append(f"| `{name}` | {'' if par is None else par + ' ' + _fmt_range(c[par])} | "
+        L.append(f"| `{name}` | {'' if par is None else par + ' ' + format_range(c[par])} | "
                  f"{'' if par is None else ('yes' if c[par]['includes_off'] else 'no')} | "
-                 f"{_fmt_range(c['effective_modulus_Pa'])} | {c['gap_min']:.4f} | {c['floor']:.4f}{own} | "
+                 f"{format_range(c['effective_modulus_Pa'])} | {c['gap_min']:.4f} | {c['floor']:.4f}{own} | "
                  f"{c['gap_limit']:.4f} |")
     L.append("")
     return L

@@ -444,7 +444,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
         c["delta_score_vs_baseline"] = c["score"] - baseline["score"]
     # the DEM's own spread and the measurement's noise, in the gap metric
     if noise is not None:
-        return _fit_result(prob, tests, baseline, cands, surrogates, noise, bsur, base)
+        return _fit_result(prob, tests, baseline, cands, surrogates, noise, bsur)
     seed_gaps = []
     ref = prob.unstack(base_rows[list(u_levels).index(0.0)]) if 0.0 in list(u_levels) else None
     for s in dcfg["noise_seeds"]:
@@ -456,7 +456,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
     null = _null_explained(prob, pts, dcfg, bsur, surrogates)
     return _fit_result(prob, tests, baseline, cands, surrogates,
                        {"measurement": meas, "dem_seed_gap": seed_gap, "dem_seed_gaps": seed_gaps,
-                        "floor": float(math.hypot(seed_gap, meas["gap"])), **null}, bsur, base)
+                        "floor": float(math.hypot(seed_gap, meas["gap"])), **null}, bsur)
 
 
 #: grid points per axis of the profiles of :func:`gap_grid` (the fits' own grid search is coarser)
@@ -528,18 +528,11 @@ def _range(values: np.ndarray, ok: np.ndarray, physical=None) -> dict:
             "contiguous": bool(idx[-1] - idx[0] + 1 == len(idx))}
 
 
-def _fit_result(prob, tests, baseline, cands, surrogates, noise, bsur, base) -> dict:
+def _fit_result(prob, tests, baseline, cands, surrogates, noise, bsur) -> dict:
     n = len(prob.target)
-    # every single effect's gap over its box (E*'s alone for the baseline): what the data
-    # cannot exclude, thresholded here at the baseline's floor and in the verdict at each
-    # verified candidate's own packing noise
-    floor = float(noise["floor"])
-    for c, sur, eff in [(baseline, bsur, None)] + [(c, surrogates[c["name"]], c["name"])
-                                                   for c in cands if c["kind"] == "single"]:
-        c["gap_grid"] = gap_grid(sur, prob, base, eff)
-        c["consistent"] = consistent_ranges(c["gap_grid"], floor)
     return {
         "_surrogates": surrogates,   # for the pair corrections; dropped before anything is written
+        "_baseline_surrogate": bsur,  # for the gap grids of the last fit; dropped likewise
         "criterion": "BIC",
         "criterion_note": (f"BIC = n ln(RSS/n) + k ln n on the normalised residuals of q/sigma3 and eps_v at "
                            f"{len(prob.grid)} strain points x 2 channels x {len(prob.names)} tests (n = {n}); "
@@ -762,13 +755,24 @@ def fit_adaptive(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: 
         res, null_runs = _pair_null(measured, tests, pd.concat([runs, *added], ignore_index=True), d, res,
                                     model, workers)
         added += null_runs
+    _add_gap_grids(res, Problem(measured, tests, pd.concat([runs, *added], ignore_index=True), d), _base(d))
     res.pop("_surrogates", None)
+    res.pop("_baseline_surrogate", None)
     res["design"] = {"free_levels": d["free_levels"], "factorial_candidates": d.get("factorial_candidates", []),
                      "effect_levels": {n: d["effects"][n]["levels"] for n in d["candidates"]},
                      "pair_factorial": d.get("pair_factorial", []),
                      "rounds": rounds, "corrections": corrections}
     extra = pd.concat(added, ignore_index=True) if added else runs.iloc[:0].copy()
     return res, extra
+
+
+def _add_gap_grids(res: dict, prob: Problem, base: dict) -> None:
+    """Every single effect's gap over its box, and E*'s alone for the baseline (``gap_grid``),
+    from the last fit's surrogates: the verdict reads what the data cannot exclude from them."""
+    res["baseline"]["gap_grid"] = gap_grid(res["_baseline_surrogate"], prob, base)
+    for c in res["candidates"]:
+        if c["kind"] == "single":
+            c["gap_grid"] = gap_grid(res["_surrogates"][c["name"]], prob, base, c["name"])
 
 
 def _leader(res: dict, kind: str):
@@ -883,9 +887,6 @@ def _correct(measured, tests, runs, dcfg, res, model, workers):
             else:
                 kept = _single_candidate(name, sur, prob, base, n, old["cv_gap"], at=best["point"])
             kept["kept_correction"] = best["correction"]
-            for k in ("gap_grid", "consistent"):  # the same surrogate over the same box
-                if k in old:
-                    kept[k] = old[k]
             kept["delta_score_vs_baseline"] = kept["score"] - res["baseline"]["score"]
             kept_all[name] = kept
         res["candidates"] = sorted([kept_all.get(c["name"], c) for c in res["candidates"]],
