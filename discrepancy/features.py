@@ -134,12 +134,6 @@ def gap(sim_grid: dict, meas_grid: dict, sq: float, sv: float) -> float:
     return float(np.sqrt(np.mean(r ** 2)))
 
 
-def channel_gaps(sim_grid: dict, meas_grid: dict, sq: float, sv: float) -> dict:
-    dq = np.concatenate([(sim_grid[k]["ratio"] - m["ratio"]) / sq for k, m in meas_grid.items()])
-    dv = np.concatenate([(sim_grid[k]["ev"] - m["ev"]) / sv for k, m in meas_grid.items()])
-    return {"stress_ratio": float(np.sqrt(np.mean(dq ** 2))), "volumetric": float(np.sqrt(np.mean(dv ** 2)))}
-
-
 def noise_sd(x, y) -> float:
     """Scatter of a measured curve about a smooth one (difference-based, robust).
 

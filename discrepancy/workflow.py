@@ -246,6 +246,49 @@ class Problem:
             w += [np.full(ng, 1 / self.sq), np.full(ng, 1 / self.sv)]
         self.weights = np.concatenate(w)
         self.test_of = np.concatenate([np.full(2 * ng, i) for i in range(len(self.names))])
+        if dcfg["weighting"] == "packing_noise":
+            self.weights = self.weights * self._noise_weights(runs, dcfg)
+
+    def _noise_weights(self, runs: pd.DataFrame, dcfg: dict) -> np.ndarray:
+        """Relative weights 1/sigma of each point (weighted least squares), averaging 1 in
+        the mean square over each channel of each test.
+
+        sigma^2 = the variance of the baseline's curves at E* x 1 over the design seed and
+        the noise seeds (moving average over 5 grid points: five packings give a noisy
+        variance) + the measurement's own noise variance, and at least weight_floor^2 x the
+        channel's mean.
+        """
+        pts = _point_curves(runs)
+        seeds = [int(dcfg["seed"])] + [int(s) for s in dcfg["noise_seeds"]]
+        keys = [("baseline" if s == int(dcfg["seed"]) else "seeds", 0.0, 0.0, s) for s in seeds]
+        keys = [k for k in keys if k in pts]
+        if len(keys) < 3:
+            raise ValueError("discrepancy.weighting packing_noise needs the baseline at the design seed and at "
+                             f"least two noise_seeds (found {len(keys)} packings)")
+        var = np.var(np.array([self.vector(pts[k]) for k in keys]), axis=0, ddof=1)
+        meas = F.measurement_noise(self.measured, self.sq, self.sv)
+        ng, floor = len(self.grid), float(dcfg["weight_floor"])
+        kernel = np.ones(5) / 5.0
+        rel = np.empty_like(var)
+        for i in range(0, len(var), ng):   # one channel of one test
+            v = np.convolve(np.pad(var[i:i + ng], 2, mode="edge"), kernel, mode="valid")
+            v = v + (meas["stress_ratio_sd"] if (i // ng) % 2 == 0 else meas["volumetric_sd"]) ** 2
+            if not v.max() > 0:   # no spread at all (noise-free stand-ins): uniform
+                rel[i:i + ng] = 1.0
+                continue
+            v = np.maximum(v, floor ** 2 * v.mean())
+            w = 1.0 / np.sqrt(v)
+            rel[i:i + ng] = w / np.sqrt(np.mean(w ** 2))
+        return rel
+
+    def grid_gap(self, sim: dict, ref: dict | None = None) -> float:
+        """The gap between grid curves ``sim`` and ``ref`` (default: the measured), weighted."""
+        return self.gap_of(self.stack(sim), None if ref is None else self.stack(ref))
+
+    def channel_gaps(self, sim: dict) -> dict:
+        r = ((self.stack(sim) - self.target) * self.weights).reshape(len(self.names), 2, -1)
+        return {"stress_ratio": float(np.sqrt(np.mean(r[:, 0] ** 2))),
+                "volumetric": float(np.sqrt(np.mean(r[:, 1] ** 2)))}
 
     def stack(self, grids: dict) -> np.ndarray:
         return np.concatenate([np.concatenate([grids[n]["ratio"], grids[n]["ev"]]) for n in self.names])
@@ -266,8 +309,8 @@ class Problem:
     def vector(self, runs_by_s3: dict) -> np.ndarray:
         return self.stack(self.sim_grids(runs_by_s3))
 
-    def gap_of(self, vec: np.ndarray) -> float:
-        r = (vec - self.target) * self.weights
+    def gap_of(self, vec: np.ndarray, ref: np.ndarray | None = None) -> float:
+        r = (vec - (self.target if ref is None else ref)) * self.weights
         return float(np.sqrt(np.mean(r ** 2)))
 
 
@@ -450,7 +493,7 @@ def fit(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: dict,
     for s in dcfg["noise_seeds"]:
         key = ("seeds", 0.0, 0.0, int(s))
         if ref is not None and key in pts:
-            seed_gaps.append(F.gap(prob.sim_grids(pts[key]), ref, prob.sq, prob.sv))
+            seed_gaps.append(prob.grid_gap(prob.sim_grids(pts[key]), ref))
     seed_gap = float(np.sqrt(np.mean(np.square(seed_gaps)))) if seed_gaps else 0.0
     meas = F.measurement_noise(measured, prob.sq, prob.sv)
     null = _null_explained(prob, pts, dcfg, bsur, surrogates)
@@ -467,7 +510,10 @@ def gap_grid(sur: GridSurrogate, prob: Problem, base: dict, effect: str | None =
     """The surrogate's gap on a regular grid over its design box (E* x the effect's
     parameter; E* alone for the baseline), for :func:`consistent_ranges`.
 
-    ``gap_off``: the best gap over E* at the effect's baseline value (a design level).
+    ``gap_off``: the best gap over E* at the effect's baseline value (a design level),
+    read through the design runs alone: there the candidate is the baseline, whose runs
+    are exact, and a defect correction (fitted at the candidate's fit, linear over the
+    box) would shift them.
     """
     fix_t = 0.0 if effect is None else None
     ug, tg, rss = sur.rss_on_grid(prob.target, prob.weights, fix_t=fix_t, points=PROFILE_POINTS)
@@ -478,8 +524,8 @@ def gap_grid(sur: GridSurrogate, prob: Problem, base: dict, effect: str | None =
     if effect is not None:
         eff = EFFECTS[effect]
         off = eff.theta_off(base)
-        _, _, rss_off = sur.rss_on_grid(prob.target, prob.weights, fix_t=_t_of(eff, off, off),
-                                        points=PROFILE_POINTS)
+        _, _, rss_off = sur.uncorrected().rss_on_grid(prob.target, prob.weights, fix_t=_t_of(eff, off, off),
+                                                      points=PROFILE_POINTS)
         out.update(theta=[_theta(eff, off, t) for t in tg], gap_by_theta=np.round(gap.min(axis=0), 6).tolist(),
                    theta_off=float(off), gap_off=float(np.sqrt(rss_off.min() / len(prob.target))))
     return out
@@ -510,6 +556,10 @@ def consistent_ranges(grid: dict, floor: float) -> dict:
         rng = _range(np.asarray(grid["theta"], float), np.asarray(grid["gap_by_theta"]) <= limit, eff.physical)
         # inside, the data do not need the effect
         rng["includes_off"] = bool(grid["gap_off"] <= limit)
+        off = float(grid["theta_off"])
+        if rng["includes_off"] and not rng["low"] <= off <= rng["high"]:
+            # the baseline's own runs fit where the corrected surrogate says they do not
+            rng.update(low=min(rng["low"], off), high=max(rng["high"], off), contiguous=False)
         out[eff.parameter] = rng
         out["parameter"] = eff.parameter
     return out
@@ -981,17 +1031,17 @@ def _evaluate(prob: Problem, tests: dict, draws: dict, meas_feat: pd.DataFrame, 
     by_s3 = draws[seed] if seed in draws else next(iter(draws.values()))
     grids = prob.sim_grids(by_s3)
     feats = F.feature_table({n: _curve(by_s3[tests[n]], tests[n]) for n in prob.names}, prob.top, prob.smooth)
-    own = F.gap(grids, prob.meas_grid, prob.sq, prob.sv)
-    by_seed = {s: F.gap(prob.sim_grids(draws[s]), prob.meas_grid, prob.sq, prob.sv)
+    own = prob.grid_gap(grids)
+    by_seed = {s: prob.grid_gap(prob.sim_grids(draws[s]))
                for s in judge_seeds if s in draws}
     # this parameter set's own packing noise: its fresh packings against the design seed's
     # curves, as the floor's seed gap is the baseline's noise seeds against its design seed
-    spread = [F.gap(prob.sim_grids(draws[s]), grids, prob.sq, prob.sv) for s in judge_seeds
+    spread = [prob.grid_gap(prob.sim_grids(draws[s]), grids) for s in judge_seeds
               if s in draws and seed in draws]
     return {"gap": float(np.sqrt(np.mean(np.square(list(by_seed.values()))))) if by_seed else own,
             "gap_design_seed": own, "gap_by_seed": by_seed,
             "seed_gap": float(np.sqrt(np.mean(np.square(spread)))) if spread else None,
-            "channels": F.channel_gaps(grids, prob.meas_grid, prob.sq, prob.sv),
+            "channels": prob.channel_gaps(grids),
             "feature_gaps": F.feature_gaps(feats, meas_feat),
             "features": feats.reset_index().to_dict(orient="records")}
 
@@ -1006,6 +1056,12 @@ def _none_reasons(before: dict, best: dict, best_eval: dict, explained: float, f
         reasons.append(f"the gap {best['name']} explains by DEM, {explained:.4f}, is within "
                        f"{dcfg['none_factor']} x the {null:.4f} (RMS) that it explains on the "
                        "noise seeds' own curves, where nothing is missing")
+    floor = float(nz["floor"])
+    if explained <= floor:
+        # as for a pair's second effect: another packing alone moves the gap by about the floor,
+        # so an effect that explains less may be fitting the data's packing
+        reasons.append(f"the gap {best['name']} explains by DEM, {explained:.4f}, is within the noise floor "
+                       f"{floor:.4f} (the gap another packing alone makes)")
     if fitres["candidates"][0]["score"] >= fitres["baseline"]["score"] or \
             dem_score[best["name"]] >= dem_score["baseline"]:
         reasons.append(f"no candidate lowers the {fitres['criterion']} of the baseline")

@@ -141,6 +141,26 @@ def test_a_range_at_a_physical_limit_is_not_open():
     assert cr["effective_modulus_Pa"]["open_low"] and cr["effective_modulus_Pa"]["open_high"]
 
 
+def test_the_baseline_value_is_judged_on_the_baseline_runs_not_the_correction():
+    """A defect correction is fitted at the candidate's fit and is linear over the box, so it
+    can spoil the effect's baseline value, where the design runs are the baseline's own: there
+    the data are judged on those runs. Here the effect does nothing (every design row fits,
+    gap 0.05/sqrt 3); two DEM corrections at mu_r 0.4 and 0.6 add a slope that misfits at 0."""
+    u = np.log([0.5, 1.0, 2.0])
+    t = np.array([0.0, 0.3, 0.7])
+    vals = np.array([[[0.0, 0.0, 0.05] for b in t] for a in u])
+    corr = [((0.0, 0.4), np.array([0.0, 0.0, -0.05])), ((0.0, 0.6), np.array([0.0, 0.1, -0.05]))]
+    prob = type("P", (), {"target": np.zeros(3), "weights": np.ones(3)})()
+    base = {"effective_modulus_Pa": 2e8, "friction_deg": 27.0, "kratio": 5.0}
+    grid = W.gap_grid(GridSurrogate(u, t, vals, corr), prob, base, "damping")
+    assert grid["gap_by_theta"][0] > 0.1                        # the corrected surrogate at 0
+    assert grid["gap_off"] == pytest.approx(0.05 / math.sqrt(3), abs=1e-6)   # the baseline's runs
+    r = W.consistent_ranges(grid, 0.05)["contact_damping_ratio"]
+    assert r["includes_off"] and r["low"] == 0.0 and not r["contiguous"], r
+    # the corrected surrogate fits exactly at 0.4 (gap_min 0, limit = the floor): 0.4 + sqrt(3) 0.05 / 0.5
+    assert r["high"] == pytest.approx(0.4 + math.sqrt(3) * 0.1, abs=0.7 / (W.PROFILE_POINTS - 1))
+
+
 def test_every_effect_is_off_at_its_off_value():
     base = L.baseline_params({"effective_modulus_Pa": 2e8, "kratio": 5.0, "friction_deg": 27, "void_ratio": 0.7})
     assert base["rolling_friction"] == 0 and base["cohesion_energy_density_J_m3"] == 0
@@ -172,6 +192,8 @@ def test_design_shares_the_baseline_and_counts_runs():
     ({"none_factor": 0.5}, "discrepancy.none_factor"),
     ({"verify_seeds": [3, 6]}, "discrepancy.verify_seeds"),
     ({"verify_seeds": [1]}, "discrepancy.verify_seeds"),
+    ({"weighting": "chi2"}, "discrepancy.weighting"),
+    ({"weight_floor": 0.0}, "discrepancy.weight_floor"),
 ])
 def test_bad_settings_fail_with_the_setting_named(over, msg):
     with pytest.raises(burrow_config.ConfigError, match=msg.replace(".", r"\.")):
@@ -541,3 +563,57 @@ def test_heldout_per_test_friction_angle_and_dilatancy():
     assert row["phi_peak_model_deg"] == pytest.approx(math.degrees(math.asin(1 / 3)))
     assert row["phi_error_deg"] == pytest.approx(math.degrees(math.asin(1 / 3)) - math.degrees(math.asin(0.6)))
     assert row["dilatancy_rel_error"] == pytest.approx(0.2)
+
+
+def _analytic_problem(tmp_path, d):
+    """The analytic stand-in's design runs and a null case, as a Problem (no engine)."""
+    truth = L.baseline_params(d["baseline"])
+    f = _analytic_case(tmp_path, truth, "null")
+    meas, tests = W.load_measured(f, d)
+    model = W.DemModel(simulate=_analytic_triaxial)
+    jobs = [j for g in W.design(d, tests.values()).values() for j in g]
+    runs = W.runs_table(jobs, model.run_many(jobs, 1))
+    return W.Problem(meas, tests, runs, d), runs
+
+
+def test_packing_noise_weights_count_the_quiet_points_more(tmp_path):
+    """The stand-in's packing noise multiplies q, so it grows with the stress: small strains,
+    where the packings agree, weigh more. The weights average 1 in the mean square per channel
+    and are capped by weight_floor; uniform weighting is the plain normalised RMS."""
+    d = dcfg_default()
+    uni, runs = _analytic_problem(tmp_path, d)
+    other = uni.sim_grids({float(s3): g for s3, g in runs[(runs["group"] == "seeds")
+                                                         & (runs["seed"] == d["noise_seeds"][0])].groupby("sigma3_kPa")})
+    assert uni.grid_gap(other) == pytest.approx(F.gap(other, uni.meas_grid, uni.sq, uni.sv), rel=1e-12)
+    dq = np.concatenate([(other[k]["ratio"] - m["ratio"]) / uni.sq for k, m in uni.meas_grid.items()])
+    dv = np.concatenate([(other[k]["ev"] - m["ev"]) / uni.sv for k, m in uni.meas_grid.items()])
+    assert uni.channel_gaps(other) == pytest.approx({"stress_ratio": np.sqrt(np.mean(dq ** 2)),
+                                                     "volumetric": np.sqrt(np.mean(dv ** 2))}, rel=1e-12)
+    d["weighting"], d["weight_floor"] = "packing_noise", 0.25
+    wtd = W.Problem(uni.measured, uni.tests, runs, d)
+    rel = (wtd.weights / uni.weights).reshape(len(wtd.names), 2, -1)
+    assert np.allclose(np.mean(rel ** 2, axis=2), 1.0)
+    q = rel[:, 0]
+    ng = q.shape[1]
+    assert np.all(q[:, 1: ng // 10].mean(axis=1) > 1.2 * q[:, ng // 2:].mean(axis=1)), q
+    assert rel.max() <= 1 / 0.25 + 1e-9   # a weight^2 is at most 1/weight_floor^2 x the mean
+    # the measurement's white noise is a floor under every point's noise: more of it, flatter weights
+    noisy = uni.measured.copy()
+    noisy["deviator_kPa"] += np.random.default_rng(3).normal(0, 2.0, len(noisy))
+    flat = (W.Problem(noisy, uni.tests, runs, d).weights / uni.weights).reshape(len(wtd.names), 2, -1)[:, 0]
+    assert np.all(flat.max(axis=1) / flat.min(axis=1) < q.max(axis=1) / q.min(axis=1))
+    d["noise_seeds"] = [2]
+    with pytest.raises(ValueError, match="weighting packing_noise needs"):
+        W.Problem(uni.measured, uni.tests, runs[runs["group"] != "seeds"], d)
+
+
+def test_heldout_counts_a_truth_beyond_an_open_end_as_inside():
+    from discrepancy import heldout as H
+    r = {"low": 2.5, "high": 10.0, "open_low": True, "open_high": True, "contiguous": True, "includes_off": True}
+    e = {"low": 1.7e8, "high": 1.9e8, "open_low": False, "open_high": False, "contiguous": True}
+    rep = {"consistent_ranges": {"stiffness": {"parameter": "kratio", "kratio": r, "effective_modulus_Pa": e}}}
+    truth = {"hidden_effect": "stiffness", "parameters": {"kratio": 20.0}, "effective_modulus_Pa": 2.2e8}
+    got = H._truth_in_range(rep, truth)
+    assert got["theta_truth_in_range"] and not got["E_truth_in_range"]   # 20 beyond "10 or more"; E* bounded
+    r["open_high"] = False
+    assert not H._truth_in_range(rep, truth)["theta_truth_in_range"]

@@ -91,6 +91,27 @@ properties:
           Moving-average window (axial strain) applied alike to measured and simulated curves
           before they are compared, and to read peaks; it removes a small DEM specimen's
           stick-slip fluctuations (0 = none).
+      weighting:
+        type: string
+        enum: [uniform, packing_noise]
+        default: uniform
+        description: >-
+          How the points of the curves count in the fits and gaps. uniform: every point of a
+          channel alike (the normalised RMS). packing_noise: each point by the inverse of its
+          own noise, the spread of the baseline's curves over the design and noise seeds'
+          packings there (smoothed along the strain) plus the measurement's noise, so the
+          small strains, where packings agree, count more than the stick-slip after the peak
+          (weighted least squares); the weights average 1 over each channel, so the gaps keep
+          their scale.
+      weight_floor:
+        type: number
+        minimum: 0.05
+        maximum: 1
+        default: 0.25
+        description: >-
+          packing_noise weighting: a point's noise is at least this fraction of its channel's
+          mean noise, so no point counts more than 1/weight_floor^2 times the mean (where the
+          packings happen to agree, e.g. at zero strain).
       baseline:
         type: object
         default: {}
@@ -336,7 +357,8 @@ properties:
           `none` is named when the gap the best candidate explains by DEM, sqrt(gap_before^2 -
           gap_after^2), is at most none_factor x the RMS of what that candidate explains on the
           noise seeds' own curves (the baseline at other packings, where nothing is missing;
-          fitted through the same surrogates). `gap_within_noise` reports the baseline's gap
+          fitted through the same surrogates), or when that explained gap is within the noise
+          floor itself (another packing moves the gap as much). `gap_within_noise` reports the baseline's gap
           against none_factor x the noise floor sqrt(DEM seed gap^2 + measurement noise^2).
       feature_tolerance:
         type: number
