@@ -43,6 +43,15 @@ SYNTHETIC = {
                                   "packing_seed": 30},
     "null_1.25": {"effect": None, "theta": None, "E_mult": 1.25, "packing_seed": 27},
     "null_0.6": {"effect": None, "theta": None, "E_mult": 0.6, "packing_seed": 28},
+    # the candidates the cases above leave out, and the weak ends of two that they cover
+    "cohesion_0.08": {"effect": "cohesion", "theta": 0.08, "E_mult": 1.1, "packing_seed": 31},
+    "damping_0.5": {"effect": "damping", "theta": 0.5, "E_mult": 0.8, "packing_seed": 32},
+    "rolling_0.05": {"effect": "rolling_resistance", "theta": 0.05, "E_mult": 1.2, "packing_seed": 33},
+    "packing_0.78": {"effect": "packing", "theta": 0.78, "E_mult": 0.9, "packing_seed": 34},
+    # the strong ends of the weak candidates: where their signatures clear the packing noise
+    "friction_8": {"effect": "friction", "theta": 8.0, "E_mult": 1.3, "packing_seed": 35},
+    "stiffness_20": {"effect": "stiffness", "theta": 20.0, "E_mult": 1.1, "packing_seed": 36},
+    "cohesion_0.30": {"effect": "cohesion", "theta": 0.30, "E_mult": 0.9, "packing_seed": 37},
 }
 SYNTHETIC_SIGMA3 = (150.0, 250.0)
 #: real cases: LEAP-2015 TC groups by e0, at 100/200/300 kPa
@@ -89,14 +98,18 @@ def _truth_in_range(rep: dict, truth: dict) -> dict:
         return {}
     cr = ranges[key]
     e = cr["effective_modulus_Pa"]
-    out = {"E_range": format_range(e),
-           "E_truth_in_range": bool(e["low"] <= truth["effective_modulus_Pa"] <= e["high"])}
+    out = {"E_range": format_range(e), "E_truth_in_range": _inside_range(e, truth["effective_modulus_Pa"])}
     if effect != "none":
         par = cr["parameter"]
         r, v = cr[par], truth["parameters"][par]
-        out.update(theta_range=format_range(r), theta_truth_in_range=bool(r["low"] <= v <= r["high"]),
+        out.update(theta_range=format_range(r), theta_truth_in_range=_inside_range(r, v),
                    theta_range_has_off=bool(r["includes_off"]))
     return out
+
+
+def _inside_range(r: dict, v: float) -> bool:
+    """v within the range; beyond an open end counts as inside (the design does not bound it)."""
+    return bool((r["open_low"] or r["low"] <= v) and (r["open_high"] or v <= r["high"]))
 
 
 def per_test(name: str, rep: dict) -> list[dict]:
