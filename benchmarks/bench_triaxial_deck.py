@@ -50,11 +50,17 @@ CASES = [
 ]
 
 
-def _reference_deck(rev: str, folder: Path) -> Path:
-    text = subprocess.run(["git", "show", f"{rev}:{DECK.as_posix()}"], cwd=REPO, check=True,
+def _git_show(rev: str, path: Path) -> str:
+    return subprocess.run(["git", "show", f"{rev}:{path.as_posix()}"], cwd=REPO, check=True,
                           capture_output=True, text=True).stdout
-    path = folder / "in.triaxial.liggghts"
-    path.write_text(text)
+
+
+def _reference_deck(rev: str, folder: Path) -> Path:
+    """The deck at ``rev`` in ``folder``, with the shared blocks it includes at that revision."""
+    path = folder / DECK.name
+    path.write_text(_git_show(rev, DECK))
+    for name in liggghts.INCLUDE_RE.findall(path.read_text()):
+        (folder / name).write_text(_git_show(rev, DECK.parent / name))
     return path
 
 

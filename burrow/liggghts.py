@@ -97,7 +97,8 @@ def check_log(text: str, where: str = "") -> None:
         raise LiggghtsError(f"LIGGGHTS thermo output went NaN/inf{where} (exploding energy?):\n{m.group(0)}")
 
 
-_INCLUDE_RE = re.compile(r"^\s*include\s+([^\s$#]+)\s*(?:#.*)?$", re.MULTILINE)
+#: a deck line `include FILE` (a literal file name, not a variable)
+INCLUDE_RE = re.compile(r"^\s*include\s+([^\s$#]+)\s*(?:#.*)?$", re.MULTILINE)
 
 
 def deck_blocks(deck: str | os.PathLike) -> list[Path]:
@@ -108,7 +109,7 @@ def deck_blocks(deck: str | os.PathLike) -> list[Path]:
     found: list[Path] = []
     todo = [deck]
     while todo:
-        for name in _INCLUDE_RE.findall(todo.pop().read_text()):
+        for name in INCLUDE_RE.findall(todo.pop().read_text()):
             block = deck.parent / name
             if not block.exists():
                 raise LiggghtsError(f"{deck}: included block {name} not found beside the deck")

@@ -1,5 +1,5 @@
 # Stage: calibrate. Drained triaxial tests of the unscaled Ottawa F65 sand fitted to the
-# LEAP-2015 measured curves (calibration/ package, liggghts_inputs/in.triaxial.liggghts).
+# LEAP-2015 measured curves (calibration/ package, liggghts_inputs/in.triaxial*.liggghts).
 #
 #   snakemake --cores 2 calibrate              # calibration.preset (quick by default)
 #   snakemake --cores 2 calibrate --config calibration='{preset: paper}'
@@ -33,7 +33,7 @@ rule calibration_fit:
     conda:
         "../envs/burrow.yaml"
     input:
-        deck="liggghts_inputs/in.triaxial.liggghts",
+        deck=TRIAXIAL_DECKS,
         engine=ENGINE,
     output:
         f"{CAL_DIR}/{{cal_preset}}/fit_{{reading}}.json",
@@ -71,7 +71,7 @@ rule triaxial_run:
         "../envs/burrow.yaml"
     input:
         params=f"{CAL_DIR}/runs/{{key}}/params.json",
-        deck="liggghts_inputs/in.triaxial.liggghts",
+        deck=TRIAXIAL_DECKS,
         engine=ENGINE,
     output:
         curve=f"{CAL_DIR}/runs/{{key}}/curve.csv",

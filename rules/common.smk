@@ -34,6 +34,13 @@ CLI_CONFIG = " ".join(
     for k, v in workflow.config_settings.config.items()
 )
 
+# the triaxial cells' decks (calibrate.smk, discrepancy.smk): the preset's `cell` picks one
+TRIAXIAL_DECKS = [
+    "liggghts_inputs/in.triaxial.liggghts",
+    "liggghts_inputs/in.triaxial_periodic.liggghts",
+    "liggghts_inputs/inc.triaxial_periodic_run.liggghts",
+]
+
 # the scale's penetrator meshes (meshes.smk), read by the study, cycle and sweep rules
 MESH_DIR = f"{RESULTS}/meshes"
 # the study runs' cases and settings (penetration.smk, opening.smk, cycle.smk, sweep.smk)

@@ -19,7 +19,6 @@ DQ_OUT = f"{ROOT}/discrepancy/{Path(DQ_MEASURED).stem}"
 DQ_GROUPS = ["baseline", *DQ["candidates"], "seeds"]
 DQ_JSON = _dq_json.dumps(DQ, sort_keys=True)
 DQ_ENGINE = _dq_json.dumps(CFG["engine"], sort_keys=True)
-DQ_DECK = "liggghts_inputs/in.triaxial.liggghts"
 
 
 rule discrepancy:
@@ -51,7 +50,7 @@ rule discrepancy_state:
     input:
         measured=DQ_MEASURED,
         engine=ENGINE,
-        deck=DQ_DECK,
+        deck=TRIAXIAL_DECKS,
     output:
         f"{DQ_OUT}/state.json",
     log:
@@ -71,7 +70,7 @@ rule discrepancy_design:
         measured=DQ_MEASURED,
         state=f"{DQ_OUT}/state.json",
         engine=ENGINE,
-        deck=DQ_DECK,
+        deck=TRIAXIAL_DECKS,
     output:
         f"{DQ_OUT}/runs/{{group}}.csv",
     log:
@@ -98,7 +97,7 @@ rule discrepancy_fit:
         runs=expand(f"{DQ_OUT}/runs/{{group}}.csv", group=DQ_GROUPS),
         state=f"{DQ_OUT}/state.json",
         engine=ENGINE,
-        deck=DQ_DECK,
+        deck=TRIAXIAL_DECKS,
     output:
         fit=f"{DQ_OUT}/fit.json",
         added=f"{DQ_OUT}/runs/adaptive.csv",
@@ -120,7 +119,7 @@ rule discrepancy_verify:
         fit=f"{DQ_OUT}/fit.json",
         state=f"{DQ_OUT}/state.json",
         engine=ENGINE,
-        deck=DQ_DECK,
+        deck=TRIAXIAL_DECKS,
     output:
         f"{DQ_OUT}/verify.csv",
     log:

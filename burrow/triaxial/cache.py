@@ -13,7 +13,9 @@ from typing import Callable
 
 from burrow import contact
 
-from .settings import DECK
+from burrow.liggghts import deck_blocks
+
+from .settings import deck_of
 
 #: Bump when the run or post-processing logic changes (the deck and the
 #: engine are hashed by content).
@@ -34,6 +36,14 @@ def _file_hash(path: Path) -> str:
     return _HASHES[k]
 
 
+def _deck_hash(deck: Path) -> str:
+    """The deck's hash, and its shared blocks' where it includes any."""
+    blocks = deck_blocks(deck)
+    if not blocks:
+        return _file_hash(deck)
+    return hashlib.sha256("".join(_file_hash(p) for p in [deck, *blocks]).encode()).hexdigest()
+
+
 def run_key(params: dict, sigma3_kPa: float, preset: dict, seed: int, binary: Path, cfg: dict) -> str:
     blob = {
         "params": params,
@@ -44,7 +54,7 @@ def run_key(params: dict, sigma3_kPa: float, preset: dict, seed: int, binary: Pa
         "density": cfg["contact"]["density_kg_m3"],
         "timestep_fraction": cfg["contact"]["timestep_fraction"],
         "rolling": contact.rolling_model(cfg["contact"]),
-        "deck": _file_hash(DECK),
+        "deck": _deck_hash(deck_of(preset)),
         "engine": _file_hash(binary),
         "code": CACHE_VERSION,
     }

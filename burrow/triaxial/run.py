@@ -17,7 +17,7 @@ from burrow import liggghts
 
 from . import settings
 from .cache import fill, run_key
-from .settings import CACHE_ROOT, DECK
+from .settings import CACHE_ROOT
 from .specimen import sample_specimen, write_data_file, write_plates
 
 
@@ -108,14 +108,20 @@ def _log_value(text: str, tag: str) -> str | None:
 
 
 def run_into(rundir: Path, params: dict, sigma3_kPa: float, preset: dict, seed: int,
-             binary: Path, cfg: dict, deck: Path = DECK) -> dict:
-    """One test in ``rundir`` (not cached: :func:`simulate` caches); ``deck`` for a variant."""
+             binary: Path, cfg: dict, deck: Path | None = None) -> dict:
+    """One test in ``rundir`` (not cached: :func:`simulate` caches); ``deck`` for a variant
+    (default: the preset's cell, :func:`settings.deck_of`)."""
     t0 = time.time()
+    deck = deck or settings.deck_of(preset)
     spec = sample_specimen(preset, params["void_ratio"], seed)
     rho = float(cfg["contact"]["density_kg_m3"])
-    oversize = float(preset["plate_oversize"])
-    write_data_file(rundir / "specimen.data", spec, rho, pad=float(spec["d"].max()), oversize=oversize)
-    write_plates(rundir, spec["w"], spec["h"], oversize)
+    if preset.get("cell", "walled") == "periodic":
+        # the box is the specimen: its faces are where the plates would be
+        write_data_file(rundir / "specimen.data", spec, rho, pad=0.0, oversize=0.0)
+    else:
+        oversize = float(preset["plate_oversize"])
+        write_data_file(rundir / "specimen.data", spec, rho, pad=float(spec["d"].max()), oversize=oversize)
+        write_plates(rundir, spec["w"], spec["h"], oversize)
     variables, inertial, rate = deck_variables(params, sigma3_kPa, preset, spec, cfg)
     variables["seed"] = int(seed)
     log = liggghts.run(deck, rundir, variables, binary=binary, ranks=int(cfg["engine"]["mpi_ranks"]), echo=False)
@@ -136,6 +142,7 @@ def run_into(rundir: Path, params: dict, sigma3_kPa: float, preset: dict, seed: 
         "strain_rate_per_s": rate, "inertial_number": inertial,
         "timestep_s": float(variables["dt"]),
         "wall_time_s": time.time() - t0,
+        "cell": preset.get("cell", "walled"),
         "engine": str(binary), "deck": str(deck.relative_to(REPO)) if deck.is_relative_to(REPO) else str(deck),
         **state,
     }

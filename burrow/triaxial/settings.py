@@ -3,6 +3,7 @@ presets, and the checks on its inputs (all before any run)."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Mapping
 
 from burrow import REPO
@@ -11,6 +12,8 @@ from burrow import contact
 from burrow import psd as burrow_psd
 
 DECK = REPO / "liggghts_inputs" / "in.triaxial.liggghts"
+#: the deck of each specimen cell (calibration.presets.*.cell)
+CELL_DECKS = {"walled": DECK, "periodic": REPO / "liggghts_inputs" / "in.triaxial_periodic.liggghts"}
 CACHE_ROOT = REPO / "results" / "calibration" / "cache"
 CURVE_COLUMNS = ("axial_strain", "volumetric_strain", "deviator_kPa", "mean_kPa", "sigma3_kPa")
 
@@ -168,3 +171,8 @@ def check_inputs(sigma3_kPa, preset: Mapping, cfg: dict, d50: float | None = Non
             f"the test would be dynamic (allowed: I <= calibration.max_inertial_number = {imax}; "
             f"lower calibration.presets.{preset.get('name', '?')}.strain_rate_per_s or inertial_number)"
         )
+
+
+def deck_of(preset: Mapping) -> Path:
+    """The deck that runs this preset's specimen cell."""
+    return CELL_DECKS[preset.get("cell", "walled")]

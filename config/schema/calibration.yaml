@@ -12,6 +12,16 @@ definitions:
         maximum: 2000000
         default: 400
         description: Number of particles in the specimen (paper 8,498 in 6 x 3 x 3 mm).
+      cell:
+        type: string
+        enum: [walled, periodic]
+        default: walled
+        description: >-
+          walled: six smooth rigid plates under servo control (in.triaxial.liggghts). periodic:
+          no walls, the box is the specimen and its images replace the plates
+          (in.triaxial_periodic.liggghts); the stresses are the cell's contact virial. No
+          wall-ordered boundary layer, so at the same void ratio the interior is looser than a
+          walled specimen's, and its packing noise differs (benchmarks/bench_triaxial_noise.py).
       aspect_ratio:
         type: number
         minimum: 0.5
