@@ -102,14 +102,14 @@ def main(argv=None) -> int:
     if a.step == "verify":
         fitres = json.loads(Path(a.fit).read_text())
         jobs = W.verify_jobs(fitres, dcfg)
-        model = W.DemModel(dcfg["preset"], dcfg["cache_root"])
+        model = W.DemModel.from_config(dcfg)
         _write_csv(W.run_group(jobs, model, a.workers or dcfg["workers"]), a.out)
         print(f"verify: {len(jobs)} DEM runs in {time.time() - t0:.0f} s")
         return 0
     meas, tests = W.load_measured(a.measured, dcfg)  # bad data fails here, before any run
     if a.step == "state":
         # resolve() reads the sand's e0 (or refuses) before its first packing run
-        model = W.DemModel(dcfg["preset"], dcfg["cache_root"])
+        model = W.DemModel.from_config(dcfg)
         st = S.resolve(meas, tests, dcfg, model, a.workers or dcfg["workers"])
         atomic_write_text(a.out, json.dumps(st, indent=1) + "\n")
         print(f"state: {S.describe(st)} ({time.time() - t0:.0f} s)")
@@ -117,12 +117,12 @@ def main(argv=None) -> int:
         groups = W.design(dcfg, tests.values())
         if a.group not in groups:
             raise SystemExit(f"unknown design group {a.group!r} (allowed: {', '.join(groups)})")
-        model = W.DemModel(dcfg["preset"], dcfg["cache_root"])
+        model = W.DemModel.from_config(dcfg)
         _write_csv(W.run_group(groups[a.group], model, a.workers or 1), a.out)
         print(f"design {a.group}: {len(groups[a.group])} DEM runs in {time.time() - t0:.0f} s")
     elif a.step == "fit":
         runs = pd.concat([pd.read_csv(f) for f in a.runs], ignore_index=True)
-        model = W.DemModel(dcfg["preset"], dcfg["cache_root"])
+        model = W.DemModel.from_config(dcfg)
         res, added = W.fit_adaptive(meas, tests, runs, dcfg, model, a.workers or dcfg["workers"])
         # the added runs first: fit.json (the declared output people look for) last
         _write_csv(added, a.added_runs)

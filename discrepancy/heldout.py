@@ -1,7 +1,7 @@
 """Held-out cases of the missing-effect workflow: values, packings and stresses the tests never use.
 
     python -m discrepancy.heldout --out results/discrepancy/heldout [--cases NAME ...] [--workers 2] [--cache DIR]
-                                  [--real-state relative_density]
+                                  [--real-state relative_density] [--cell periodic]
 
 Synthetic cases are made by the triaxial model itself (make_synthetic.write_case:
 the effect at a value off the design levels, E* off its configured value, a
@@ -189,11 +189,14 @@ def main(argv=None) -> int:
     ap.add_argument("--real-state", choices=["void_ratio", "relative_density"], default=None,
                     help="discrepancy.state.match of the real (LEAP) cases; the synthetic ones are the model's "
                          "own specimens at baseline.void_ratio (default: as configured)")
+    ap.add_argument("--cell", choices=["walled", "periodic"], default=None,
+                    help="specimen cell of every run, the synthetic truths' too (default: discrepancy.cell)")
     a = ap.parse_args(argv)
     dcfg = config.load()["discrepancy"]
+    dcfg["cell"] = a.cell or dcfg["cell"]
     out = Path(a.out)
     dcfg["cache_root"] = a.cache or dcfg["cache_root"] or str(out.parent / "cache")
-    model = W.DemModel(dcfg["preset"], dcfg["cache_root"])
+    model = W.DemModel.from_config(dcfg)
     rows = []
     table_csv = out / "table.csv"
     if table_csv.exists():  # resume: cases already done are kept

@@ -79,7 +79,7 @@ def write_case(name: str, case: dict, dcfg: dict, out_dir, model=None, sigma3s=S
     from .workflow import DemModel
 
     packing_seed = case["packing_seed"] if packing_seed is None else packing_seed
-    model = model or DemModel(dcfg["preset"], dcfg["cache_root"])
+    model = model or DemModel.from_config(dcfg)
     p = truth_params(case, dcfg)
     jobs = [{"params": p, "sigma3_kPa": float(s3), "seed": int(packing_seed)} for s3 in sigma3s]
     curves = model.run_many(jobs, workers)
@@ -108,7 +108,7 @@ def write_case(name: str, case: dict, dcfg: dict, out_dir, model=None, sigma3s=S
         "parameter": EFFECTS[eff].parameter if eff and "+" not in eff else None,
         "parameters": {EFFECTS[n].parameter: t for n, t in _effects_of(case).items()},
         "effective_modulus_Pa": p[FREE], "model_params": p, "packing_seed": int(packing_seed),
-        "sigma3_kPa": list(map(float, sigma3s)), "noise": NOISE, "preset": dcfg["preset"],
+        "sigma3_kPa": list(map(float, sigma3s)), "noise": NOISE, "preset": dcfg["preset"], "cell": dcfg.get("cell", "walled"),
     }
     atomic_write_text(out / f"{csv.stem}.truth.json", json.dumps(truth, indent=1) + "\n")
     return csv

@@ -68,6 +68,14 @@ class DemModel:
         self.preset = preset
         self.cache_root = cache_root
 
+    @classmethod
+    def from_config(cls, dcfg: dict) -> "DemModel":
+        """The model of a ``discrepancy`` section: its preset in its specimen cell, its cache."""
+        preset = dcfg["preset"]
+        if dcfg.get("cell", "walled") != "walled":
+            preset = {"base": preset, "cell": dcfg["cell"]}
+        return cls(preset, dcfg["cache_root"])
+
     def run(self, params: dict, sigma3_kPa: float, seed: int) -> pd.DataFrame:
         kw = {"preset": self.preset, "seed": int(seed)}
         if self.cache_root is not None:
@@ -1267,7 +1275,7 @@ def run_all(measured_path, dcfg: dict, out_dir, model: DemModel | None = None,
     out.mkdir(parents=True, exist_ok=True)
     workers = int(workers or dcfg["workers"])
     meas, tests = load_measured(measured_path, dcfg)
-    model = model or DemModel(dcfg["preset"], dcfg["cache_root"])
+    model = model or DemModel.from_config(dcfg)
     spec_state = state_mod.resolve(meas, tests, dcfg, model, workers)
     dcfg = state_mod.apply(dcfg, spec_state)
     groups = design(dcfg, tests.values())

@@ -22,6 +22,14 @@ properties:
         enum: [quick, paper]
         default: quick
         description: Preset of the triaxial model (calibration.presets) used for every DEM run; quick is the CI preset.
+      cell:
+        type: string
+        enum: [walled, periodic]
+        default: walled
+        description: >-
+          Specimen cell of every DEM run (calibration.presets.*.cell): walled, six servo plates;
+          periodic, no walls (in.triaxial_periodic.liggghts). The synthetic cases of make_synthetic
+          and heldout are made in the same cell.
       cache_root:
         type: [string, "null"]
         minLength: 1
