@@ -43,7 +43,9 @@ def load_sets(cache: Path, min_seeds: int) -> dict:
         m = json.loads(meta.read_text())
         if not (meta.parent / "curve.csv").exists():
             continue
-        key = tuple(sorted((k, round(float(v), 9)) for k, v in m["params"].items()))
+        # the specimen is part of the set: its cell and size change the noise and the signatures
+        key = (m.get("cell", "walled"), int(m["particles"]),
+               tuple(sorted((k, round(float(v), 9)) for k, v in m["params"].items())))
         sets[key][(int(m["seed"]), float(m["sigma3_kPa"]))] = meta.parent / "curve.csv"
     out = {}
     for key, runs in sets.items():
@@ -66,8 +68,9 @@ def channels(entry: dict, grid: np.ndarray, smooth: float) -> dict:
 
 
 def describe(key: tuple) -> str:
-    p = dict(key)
-    return (f"E* {p[FREE]:.3g}, phi {p['friction_deg']:.1f}, kratio {p['kratio']:.2f}, "
+    cell, particles, params = key
+    p = dict(params)
+    return (f"{cell} {particles}: E* {p[FREE]:.3g}, phi {p['friction_deg']:.1f}, kratio {p['kratio']:.2f}, "
             f"mu_r {p['rolling_friction']:.3f}, e {p['void_ratio']:.3f}"
             + (f", k/E* {p['cohesion_energy_density_J_m3'] / p[FREE]:.4f}" if p["cohesion_energy_density_J_m3"] else "")
             + (f", damping {p['normal_damping_ratio']:.2f}" if p["normal_damping_ratio"] else ""))
@@ -87,18 +90,19 @@ def main(argv=None) -> int:
     curves = {k: channels(v, grid, float(d["smoothing_strain"])) for k, v in sets.items()}
     noise = {k: {ch: float(np.sqrt(np.mean(c[ch].var(axis=0, ddof=1)))) for ch in c} for k, c in curves.items()}
     print(f"{len(sets)} parameter sets with >= {a.min_seeds} packings\n")
-    print(f"{'parameter set':70s} {'packings':>8s} {'sd q/s3':>8s} {'sd eps_v':>9s}")
+    print(f"{'parameter set':86s} {'packings':>8s} {'sd q/s3':>8s} {'sd eps_v':>9s}")
     for k in sorted(sets, key=describe):
-        print(f"{describe(k):70s} {len(sets[k]['seeds']):8d} {noise[k]['ratio']:8.3f} {noise[k]['ev']:9.4f}")
+        print(f"{describe(k):86s} {len(sets[k]['seeds']):8d} {noise[k]['ratio']:8.3f} {noise[k]['ev']:9.4f}")
     rows = []
     for ka, kb in itertools.combinations(sorted(sets, key=describe), 2):
-        pa, pb = dict(ka), dict(kb)
-        if sets[ka]["stresses"] != sets[kb]["stresses"]:
+        pa, pb = dict(ka[2]), dict(kb[2])
+        if ka[:2] != kb[:2] or sets[ka]["stresses"] != sets[kb]["stresses"]:
             continue
         differ = [k for k in pa if k != FREE and not np.isclose(pa[k], pb[k], rtol=1e-6, atol=1e-9)]
         if len(differ) != 1:
             continue
-        row = {"effect_parameter": differ[0], "a": describe(ka), "b": describe(kb)}
+        row = {"cell": ka[0], "particles": ka[1], "effect_parameter": differ[0], "a": describe(ka),
+               "b": describe(kb)}
         for ch in ("ratio", "ev"):
             sig = float(np.sqrt(np.mean((curves[ka][ch].mean(0) - curves[kb][ch].mean(0)) ** 2)))
             pooled = float(np.sqrt((noise[ka][ch] ** 2 + noise[kb][ch] ** 2) / 2))

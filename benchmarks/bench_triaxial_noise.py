@@ -1,10 +1,12 @@
 """Benchmark: the triaxial specimen's packing noise and its cost against its particle count.
 
     python benchmarks/bench_triaxial_noise.py [--particles 400 1200] [--cells walled periodic]
-                                              [--seeds 1 2 3] [--sigma3 100 300] --cache EMPTY_DIR
+                                              [--seeds 1 2 3] [--sigma3 100 300] [--set friction_deg=35 ...]
+                                              --cache EMPTY_DIR
 
 The baseline of the missing-effect workflow (spheres with friction only, the
-configured discrepancy.baseline) at each particle count (the quick preset with
+configured discrepancy.baseline, or that with ``--set`` changes: an effect's
+runs, for benchmarks/bench_effect_signatures.py on the same cache) at each particle count (the quick preset with
 `particles` and `cell` overridden), at several packing seeds and confining stresses.
 Printed per cell and particle count: the RMS seed-to-seed gap against the first seed (the
 workflow's gap metric, with each seed-1 curve as the "measured" one), the spread
@@ -37,11 +39,18 @@ def main(argv=None) -> int:
                     help="specimen cells (calibration.presets.*.cell)")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--sigma3", type=float, nargs="+", default=[100.0, 300.0])
+    ap.add_argument("--set", nargs="+", default=[], metavar="PARAM=VALUE",
+                    help="change the baseline's parameters (burrow.triaxial PARAM_KEYS), e.g. friction_deg=35")
     ap.add_argument("--cache", required=True,
                     help="an empty folder: runs already cached would report the wall time of another day")
     a = ap.parse_args(argv)
     d = config.load()["discrepancy"]
     params = baseline_params(d["baseline"])
+    for item in a.set:
+        key, _, value = item.partition("=")
+        if key not in triaxial.PARAM_KEYS or not value:
+            ap.error(f"--set {item}: expected PARAM=VALUE with PARAM one of {', '.join(triaxial.PARAM_KEYS)}")
+        params[key] = float(value)
     rows = []
     for cell, n in [(c, n) for c in a.cells for n in a.particles]:
         preset = {"base": d["preset"], "particles": n, "cell": cell}
