@@ -35,7 +35,7 @@ from discrepancy.library import baseline_params  # noqa: E402
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--particles", type=int, nargs="+", default=[400, 1200])
-    ap.add_argument("--cells", nargs="+", default=["walled"], choices=["walled", "periodic"],
+    ap.add_argument("--cells", nargs="+", default=["walled"], choices=sorted(triaxial.settings.CELL_DECKS),
                     help="specimen cells (calibration.presets.*.cell)")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--sigma3", type=float, nargs="+", default=[100.0, 300.0])

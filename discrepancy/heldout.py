@@ -25,6 +25,7 @@ from pathlib import Path
 import pandas as pd
 
 from burrow.liggghts import atomic_write_text
+from burrow.triaxial.settings import CELL_DECKS
 from burrow.triaxial.strength import peak_friction_angle_deg
 
 from . import make_synthetic as MS
@@ -189,7 +190,7 @@ def main(argv=None) -> int:
     ap.add_argument("--real-state", choices=["void_ratio", "relative_density"], default=None,
                     help="discrepancy.state.match of the real (LEAP) cases; the synthetic ones are the model's "
                          "own specimens at baseline.void_ratio (default: as configured)")
-    ap.add_argument("--cell", choices=["walled", "periodic"], default=None,
+    ap.add_argument("--cell", choices=sorted(CELL_DECKS), default=None,
                     help="specimen cell of every run, the synthetic truths' too (default: discrepancy.cell)")
     a = ap.parse_args(argv)
     dcfg = config.load()["discrepancy"]

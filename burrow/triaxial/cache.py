@@ -37,11 +37,8 @@ def _file_hash(path: Path) -> str:
 
 
 def _deck_hash(deck: Path) -> str:
-    """The deck's hash, and its shared blocks' where it includes any."""
-    blocks = deck_blocks(deck)
-    if not blocks:
-        return _file_hash(deck)
-    return hashlib.sha256("".join(_file_hash(p) for p in [deck, *blocks]).encode()).hexdigest()
+    """The hash of the deck and of the shared blocks it includes."""
+    return hashlib.sha256("".join(_file_hash(p) for p in [deck, *deck_blocks(deck)]).encode()).hexdigest()
 
 
 def run_key(params: dict, sigma3_kPa: float, preset: dict, seed: int, binary: Path, cfg: dict) -> str:

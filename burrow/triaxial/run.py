@@ -115,7 +115,7 @@ def run_into(rundir: Path, params: dict, sigma3_kPa: float, preset: dict, seed: 
     deck = deck or settings.deck_of(preset)
     spec = sample_specimen(preset, params["void_ratio"], seed)
     rho = float(cfg["contact"]["density_kg_m3"])
-    if preset.get("cell", "walled") == "periodic":
+    if settings.cell_of(preset) == "periodic":
         # the box is the specimen: its faces are where the plates would be
         write_data_file(rundir / "specimen.data", spec, rho, pad=0.0, oversize=0.0)
     else:
@@ -142,7 +142,7 @@ def run_into(rundir: Path, params: dict, sigma3_kPa: float, preset: dict, seed: 
         "strain_rate_per_s": rate, "inertial_number": inertial,
         "timestep_s": float(variables["dt"]),
         "wall_time_s": time.time() - t0,
-        "cell": preset.get("cell", "walled"),
+        "cell": settings.cell_of(preset),
         "engine": str(binary), "deck": str(deck.relative_to(REPO)) if deck.is_relative_to(REPO) else str(deck),
         **state,
     }

@@ -173,6 +173,11 @@ def check_inputs(sigma3_kPa, preset: Mapping, cfg: dict, d50: float | None = Non
         )
 
 
+def cell_of(preset: Mapping) -> str:
+    """The preset's specimen cell (calibration.presets.*.cell; walled when unset)."""
+    return preset.get("cell", "walled")
+
+
 def deck_of(preset: Mapping) -> Path:
     """The deck that runs this preset's specimen cell."""
-    return CELL_DECKS[preset.get("cell", "walled")]
+    return CELL_DECKS[cell_of(preset)]
