@@ -2,7 +2,7 @@
 # Thin on purpose: load and validate the configuration, then one rule file per stage.
 import sys
 
-from burrow import checks as burrow_checks
+import stage_checks
 from burrow import config as burrow_config
 
 
@@ -12,7 +12,7 @@ configfile: "config/config.yaml"
 
 try:
     # command-line --config values (and set="a.b=1 ...") win over the scale preset (burrow/config.py)
-    CFG = burrow_config.resolve(config, workflow.config_settings.config, checks=burrow_checks.ALL)
+    CFG = burrow_config.resolve(config, workflow.config_settings.config, checks=stage_checks.ALL)
 except burrow_config.ConfigError as err:
     sys.exit(f"Configuration error (nothing was run):\n{err}")
 

@@ -11,8 +11,9 @@ default, description). Loading a configuration:
 2. deep-merge ``scales[<scale>]`` over it, so any setting can depend on the scale;
 3. validate against the merged schema, filling defaults;
 4. run the cross-field checks handed over by the caller (``checks=``; the stages'
-   checks are collected in :mod:`burrow.checks`, which imports this module, not
-   the other way round, so loading the configuration imports no stage code).
+   checks are collected above the stages, in the top-level module
+   ``stage_checks``, which imports this module, not the other way round:
+   nothing under ``burrow/`` imports a stage).
 
 Errors are raised as :class:`ConfigError` with the key path and the allowed values.
 """
@@ -123,7 +124,7 @@ _CHECKS: list[Callable[[dict], None]] = []
 
 
 def register_check(fn: Callable[[dict], None]) -> Callable[[dict], None]:
-    """Register a cross-field check ``fn(cfg)`` that raises ConfigError (see burrow.checks)."""
+    """Register a cross-field check ``fn(cfg)`` that raises ConfigError (see stage_checks)."""
     _CHECKS.append(fn)
     return fn
 
@@ -188,11 +189,10 @@ def _overrides(overrides: dict | None) -> dict:
 
 
 def all_checks() -> tuple[Callable[[dict], None], ...]:
-    """Every stage's cross-field checks (imported here, late, so that importing this
-    module loads no stage code; the Snakefile passes ``burrow.checks.ALL`` itself)."""
-    from . import checks
-
-    return checks.ALL
+    """The cross-field checks registered so far: those of the stage modules imported
+    so far (``import stage_checks`` registers every stage's; this module imports no
+    stage, so it cannot collect them itself; the Snakefile passes ``stage_checks.ALL``)."""
+    return registered_checks()
 
 
 def resolve(raw: dict, overrides: dict | None = None, schema: dict | None = None,
@@ -202,7 +202,8 @@ def resolve(raw: dict, overrides: dict | None = None, schema: dict | None = None
     Precedence, lowest first: the configuration file, ``scales.<scale>`` of it,
     the overrides (``snakemake --config``), so a command-line value always wins.
     ``checks``: the cross-field checks to run after the schema, each raising
-    ConfigError; None = every stage's (:func:`all_checks`), ``()`` = schema only.
+    ConfigError; None = every check registered so far (:func:`all_checks`;
+    every stage's once ``stage_checks`` is imported), ``()`` = schema only.
     """
     raw = dict(raw)
     if SET_KEY in (overrides or {}):

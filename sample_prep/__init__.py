@@ -7,7 +7,7 @@
   ``sample_report.json`` (entry point: ``python -m sample_prep.prepare``).
 * :mod:`sample_prep.measure`: porosity (core and bulk), surface, coordination,
   unbalanced-force ratio from the dumps.
-* :mod:`sample_prep.checks`: the config-time check (registered in burrow.checks).
+* :mod:`sample_prep.checks`: the config-time check (collected with the other stages' in stage_checks).
 
 The PSD itself is :mod:`burrow.psd` (shared with the calibration).
 """

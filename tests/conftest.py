@@ -30,6 +30,9 @@ from types import SimpleNamespace
 
 import pytest
 
+# every stage's configuration checks (burrow.config.load/resolve run the registered ones)
+import stage_checks  # noqa: F401
+
 REPO = Path(__file__).resolve().parents[1]
 ENGINE = REPO / "results" / "engine" / "liggghts"
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))

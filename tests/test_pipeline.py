@@ -342,15 +342,37 @@ def test_loading_the_configuration_imports_no_stage_code_nor_scipy():
     code = (
         "import sys\n"
         "from burrow import config\n"
-        "assert not {'meshes', 'sample_prep', 'study_runs', 'discrepancy', 'burrow.checks'} & set(sys.modules)\n"
         "import yaml\n"
         "cfg = config.resolve(yaml.safe_load(config.DEFAULT_CONFIG.read_text()))\n"
-        "assert 'burrow.checks' in sys.modules  # the default runs every stage's checks ...\n"
+        "assert not {'meshes', 'sample_prep', 'study_runs', 'discrepancy', 'sweep', 'burrow_cycle', 'calibration',\n"
+        "            'postprocess', 'stage_checks'} & set(sys.modules), sorted(sys.modules)\n"
         "assert 'scipy' not in sys.modules, sorted(m for m in sys.modules if m.startswith('scipy'))\n"
+        "import stage_checks  # every stage's checks, collected above the stages\n"
+        "assert len(stage_checks.ALL) >= 6 and config.all_checks() == stage_checks.ALL\n"
         "print('ok', cfg['scale'])\n"
     )
     p = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=120)
     assert p.returncode == 0 and "ok quick" in p.stdout, p.stdout + p.stderr
+
+
+STAGE_PACKAGES = {"meshes", "discrepancy", "sample_prep", "study_runs", "sweep", "burrow_cycle", "calibration",
+                  "postprocess"}
+
+
+def test_the_ground_imports_no_stage():
+    """No file under burrow/ imports a stage package, not even late, inside a function."""
+    import ast
+
+    found = []
+    for f in sorted((REPO / "burrow").rglob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text())):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module]
+            found += [f"{f.relative_to(REPO)}: {n}" for n in names if n.split(".")[0] in STAGE_PACKAGES | {"stage_checks"}]
+    assert not found, found
 
 
 # ------------------------------------------------------------- how rules call Python
