@@ -89,7 +89,7 @@ def _row(name: str, rep: dict, truth: dict | None, seconds: float) -> dict:
 
 
 def _truth_in_range(rep: dict, truth: dict) -> dict:
-    """Whether the truth lies in what the data cannot exclude (workflow.consistent_ranges):
+    """Whether the truth lies in what the data cannot exclude (ranges.consistent_ranges):
     the hidden effect's parameter and E* in that effect's ranges, or E* in the baseline's
     for a null case. Pairs: not given (the ranges are per single effect)."""
     ranges = rep.get("consistent_ranges") or {}

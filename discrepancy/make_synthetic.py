@@ -76,7 +76,7 @@ def write_case(name: str, case: dict, dcfg: dict, out_dir, model=None, sigma3s=S
     "packing_seed": int}; ``noise_key`` picks the noise generators (same key,
     same noise).
     """
-    from .workflow import DemModel
+    from .model import DemModel
 
     packing_seed = case["packing_seed"] if packing_seed is None else packing_seed
     model = model or DemModel.from_config(dcfg)

@@ -212,7 +212,7 @@ def markdown(rep: dict) -> str:
 
 
 def format_range(r: dict) -> str:
-    """A range of workflow.consistent_ranges as text: "<=" and "or more" where it reaches
+    """A range of ranges.consistent_ranges as text: "<=" and "or more" where it reaches
     the design box's edge (open there)."""
     lo = ("<= " if r["open_low"] else "") + f"{r['low']:.4g}"
     hi = f"{r['high']:.4g}" + (" or more" if r["open_high"] else "")
@@ -237,7 +237,7 @@ def _ranges_summary(rep: dict) -> list[str]:
 
 
 def consistent_section(rep: dict) -> list[str]:
-    """The table of what the data cannot exclude (workflow.consistent_ranges)."""
+    """The table of what the data cannot exclude (ranges.consistent_ranges)."""
     cr = {k: v for k, v in (rep.get("consistent_ranges") or {}).items() if v}
     if not cr:
         return []

@@ -38,6 +38,9 @@ from discrepancy import features as F
 from discrepancy import library as L
 from discrepancy import make_synthetic as MS
 from discrepancy import workflow as W
+from discrepancy.design import runs_table
+from discrepancy.problem import Problem
+from discrepancy.ranges import PROFILE_POINTS, consistent_ranges, gap_grid
 from discrepancy.surrogate import GridSurrogate, lagrange_weights
 
 #: parallel DEM runs (CI: 2 cores); BURROW_DISCREPANCY_WORKERS=1 on a shared machine
@@ -107,10 +110,10 @@ def test_consistent_ranges_are_the_analytic_interval(floor, c):
     sur = _linear_surrogate(alpha, beta, c, u0, t0)
     prob = type("P", (), {"target": np.zeros(3), "weights": np.ones(3)})()
     base = {"effective_modulus_Pa": 2e8, "friction_deg": 27.0, "kratio": 5.0}
-    grid = W.gap_grid(sur, prob, base, "friction")
+    grid = gap_grid(sur, prob, base, "friction")
     g0 = c / math.sqrt(3)
-    cr = W.consistent_ranges(grid, floor)
-    step_t, step_u = 32.0 / (W.PROFILE_POINTS - 1), math.log(4.0) / (W.PROFILE_POINTS - 1)
+    cr = consistent_ranges(grid, floor)
+    step_t, step_u = 32.0 / (PROFILE_POINTS - 1), math.log(4.0) / (PROFILE_POINTS - 1)
     # the grid's best point lies within half a step of (u0, t0) on each axis
     assert g0 <= cr["gap_min"] <= math.sqrt(g0 ** 2 + ((alpha * step_u) ** 2 + (beta * step_t) ** 2) / 12) + 1e-6
     s = max(floor, cr["gap_min"])
@@ -134,7 +137,7 @@ def test_a_range_at_a_physical_limit_is_not_open():
     vals = np.array([[[0.0, 0.5 * b, 0.05] for b in t] for a in u])   # the gap grows with mu_r
     prob = type("P", (), {"target": np.zeros(3), "weights": np.ones(3)})()
     base = {"effective_modulus_Pa": 2e8, "friction_deg": 27.0, "kratio": 5.0}
-    cr = W.consistent_ranges(W.gap_grid(GridSurrogate(u, t, vals), prob, base, "rolling_resistance"), 0.05)
+    cr = consistent_ranges(gap_grid(GridSurrogate(u, t, vals), prob, base, "rolling_resistance"), 0.05)
     r = cr["rolling_friction"]
     assert r["low"] == 0.0 and not r["open_low"] and r["includes_off"] and not r["open_high"]
     # E* does nothing here: its range is the whole box, open at both ends
@@ -152,13 +155,13 @@ def test_the_baseline_value_is_judged_on_the_baseline_runs_not_the_correction():
     corr = [((0.0, 0.4), np.array([0.0, 0.0, -0.05])), ((0.0, 0.6), np.array([0.0, 0.1, -0.05]))]
     prob = type("P", (), {"target": np.zeros(3), "weights": np.ones(3)})()
     base = {"effective_modulus_Pa": 2e8, "friction_deg": 27.0, "kratio": 5.0}
-    grid = W.gap_grid(GridSurrogate(u, t, vals, corr), prob, base, "damping")
+    grid = gap_grid(GridSurrogate(u, t, vals, corr), prob, base, "damping")
     assert grid["gap_by_theta"][0] > 0.1                        # the corrected surrogate at 0
     assert grid["gap_off"] == pytest.approx(0.05 / math.sqrt(3), abs=1e-6)   # the baseline's runs
-    r = W.consistent_ranges(grid, 0.05)["contact_damping_ratio"]
+    r = consistent_ranges(grid, 0.05)["contact_damping_ratio"]
     assert r["includes_off"] and r["low"] == 0.0 and not r["contiguous"], r
     # the corrected surrogate fits exactly at 0.4 (gap_min 0, limit = the floor): 0.4 + sqrt(3) 0.05 / 0.5
-    assert r["high"] == pytest.approx(0.4 + math.sqrt(3) * 0.1, abs=0.7 / (W.PROFILE_POINTS - 1))
+    assert r["high"] == pytest.approx(0.4 + math.sqrt(3) * 0.1, abs=0.7 / (PROFILE_POINTS - 1))
 
 
 def test_every_effect_is_off_at_its_off_value():
@@ -572,8 +575,8 @@ def _analytic_problem(tmp_path, d):
     meas, tests = W.load_measured(f, d)
     model = W.DemModel(simulate=_analytic_triaxial)
     jobs = [j for g in W.design(d, tests.values()).values() for j in g]
-    runs = W.runs_table(jobs, model.run_many(jobs, 1))
-    return W.Problem(meas, tests, runs, d), runs
+    runs = runs_table(jobs, model.run_many(jobs, 1))
+    return Problem(meas, tests, runs, d), runs
 
 
 def test_packing_noise_weights_count_the_quiet_points_more(tmp_path):
@@ -590,7 +593,7 @@ def test_packing_noise_weights_count_the_quiet_points_more(tmp_path):
     assert uni.channel_gaps(other) == pytest.approx({"stress_ratio": np.sqrt(np.mean(dq ** 2)),
                                                      "volumetric": np.sqrt(np.mean(dv ** 2))}, rel=1e-12)
     d["weighting"], d["weight_floor"] = "packing_noise", 0.25
-    wtd = W.Problem(uni.measured, uni.tests, runs, d)
+    wtd = Problem(uni.measured, uni.tests, runs, d)
     rel = (wtd.weights / uni.weights).reshape(len(wtd.names), 2, -1)
     assert np.allclose(np.mean(rel ** 2, axis=2), 1.0)
     q = rel[:, 0]
@@ -600,11 +603,11 @@ def test_packing_noise_weights_count_the_quiet_points_more(tmp_path):
     # the measurement's white noise is a floor under every point's noise: more of it, flatter weights
     noisy = uni.measured.copy()
     noisy["deviator_kPa"] += np.random.default_rng(3).normal(0, 2.0, len(noisy))
-    flat = (W.Problem(noisy, uni.tests, runs, d).weights / uni.weights).reshape(len(wtd.names), 2, -1)[:, 0]
+    flat = (Problem(noisy, uni.tests, runs, d).weights / uni.weights).reshape(len(wtd.names), 2, -1)[:, 0]
     assert np.all(flat.max(axis=1) / flat.min(axis=1) < q.max(axis=1) / q.min(axis=1))
     d["noise_seeds"] = [2]
     with pytest.raises(ValueError, match="weighting packing_noise needs"):
-        W.Problem(uni.measured, uni.tests, runs[runs["group"] != "seeds"], d)
+        Problem(uni.measured, uni.tests, runs[runs["group"] != "seeds"], d)
 
 
 def test_heldout_counts_a_truth_beyond_an_open_end_as_inside():
