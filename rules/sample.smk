@@ -16,7 +16,8 @@ rule prepare_sample:
             "liggghts_inputs/in.sample_deposit.liggghts",
             "liggghts_inputs/in.sample_equilibrate.liggghts",
         ],
-        code=["sample_prep/prepare.py", "sample_prep/plan.py", "sample_prep/measure.py", "burrow/psd.py"],
+        code=["sample_prep/prepare.py", "sample_prep/plan.py", "sample_prep/measure.py", "sample_prep/report.py",
+              "burrow/psd.py"],
     output:
         restart=f"{SAMPLE_DIR}/bed.restart",
         data=f"{SAMPLE_DIR}/bed.data",

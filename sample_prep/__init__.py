@@ -5,6 +5,8 @@
 * :mod:`sample_prep.prepare`: runs the three decks (expand, deposit with the
   friction tuning, equilibrate) and writes ``bed.restart``, ``bed.data`` and
   ``sample_report.json`` (entry point: ``python -m sample_prep.prepare``).
+* :mod:`sample_prep.report`: ``sample_report.json``: the bed's measurements, how it
+  was made, its cost and what the study decks need; the PSD figure.
 * :mod:`sample_prep.measure`: porosity (core and bulk), surface, coordination,
   unbalanced-force ratio from the dumps.
 * :mod:`sample_prep.checks`: the config-time check (collected with the other stages' in stage_checks).

@@ -242,7 +242,7 @@ def test_quick_bed_psd(quick_bed):
 
 @pytest.mark.engine
 def test_quick_bed_final_state(quick_bed):
-    from sample_prep.prepare import final_state
+    from sample_prep.report import final_state
 
     log = quick_bed.dir / "work" / "equilibrate" / "log.liggghts"
     st = final_state(log)
@@ -368,7 +368,7 @@ def test_friction_tuning_brackets_and_converges(monkeypatch, tmp_path):
 
 
 def test_final_state_reader(tmp_path):
-    from sample_prep.prepare import final_state
+    from sample_prep.report import final_state
 
     log = tmp_path / "log.liggghts"
     log.write_text(
