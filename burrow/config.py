@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import copy
 import difflib
+import math
+import re
 from pathlib import Path
 import shlex
 from typing import Any, Callable, Iterable
@@ -36,6 +38,66 @@ DEFAULT_CONFIG = REPO / "config" / "config.yaml"
 
 class ConfigError(ValueError):
     """An invalid setting: the message names the key and the allowed values."""
+
+
+# ----------------------------------------------------------------- reading YAML
+#: a number as users write it: 16, 0.5, 2e8, 1e-3, 2.0e+8, -.5 (YAML 1.1 reads 2e8 as a string)
+NUMBER_RE = re.compile(r"^[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$")
+
+
+class StrictLoader(yaml.SafeLoader):
+    """YAML's safe loader that refuses a key given twice in one mapping (plain YAML keeps
+    the last silently) and reads ``2e8`` and ``1e-3`` as numbers (YAML 1.2), not strings."""
+
+
+def _strict_mapping(loader, node, deep=False):
+    seen = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                "while reading a mapping", node.start_mark,
+                f"found the key {key!r} twice (first on line {seen[key] + 1}); a key may be given once",
+                key_node.start_mark)
+        seen[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep=deep)
+
+
+StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _strict_mapping)
+StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:\d+\.?\d*|\.\d+)[eE][-+]?\d+$"), list("-+0123456789."))
+
+
+def yaml_error_line(err: yaml.YAMLError, source: str) -> str:
+    """One line for a YAML error: the file, the line and column, what is wrong."""
+    mark = getattr(err, "problem_mark", None) or getattr(err, "context_mark", None)
+    where = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    what = " ".join(str(x) for x in (getattr(err, "context", None), getattr(err, "problem", None)) if x) or str(err)
+    return f"{source}{where}: {' '.join(what.split())}"
+
+
+def read_yaml(path: Path | str) -> dict:
+    """A configuration file, read strictly (:class:`StrictLoader`); ConfigError in one line
+    naming the file (and the line) when it is missing, not a file, not text, or not YAML."""
+    path = Path(path)
+    if not path.exists():
+        raise ConfigError(f"configuration file {path} does not exist")
+    if not path.is_file():
+        raise ConfigError(f"configuration file {path} is not a file")
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"configuration file {path} is not a text (UTF-8 YAML) file") from None
+    try:
+        data = yaml.load(text, Loader=StrictLoader)
+    except yaml.YAMLError as err:
+        raise ConfigError(f"invalid configuration file {yaml_error_line(err, str(path))}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"configuration file {path}: the top level is a {type(data).__name__}, not a mapping of settings")
+    return data
 
 
 def deep_merge(base: dict, over: dict) -> dict:
@@ -142,7 +204,7 @@ def _parse_cli(value):
         return [_parse_cli(v) for v in value]
     if isinstance(value, str):
         try:
-            return yaml.safe_load(value)
+            return yaml.load(value, Loader=StrictLoader)
         except yaml.YAMLError:
             return value
     return value
@@ -195,6 +257,158 @@ def all_checks() -> tuple[Callable[[dict], None], ...]:
     return registered_checks()
 
 
+def merge_set_entries(entries: Iterable[str]) -> str | None:
+    """Several ``set=`` entries as one: merged, or refused naming both when they give
+    one key two values (Snakemake's ``--config`` keeps only the last silently)."""
+    entries = list(entries)
+    if not entries:
+        return None
+    seen: dict[str, tuple[object, str]] = {}
+    for entry in entries:
+        for path, value in _leaves(parse_set(entry)):
+            key = ".".join(path)
+            if key in seen and seen[key][0] != value:
+                raise ConfigError(
+                    f"invalid setting {key}: set twice, to {seen[key][0]!r} in set={seen[key][1]!r} and to "
+                    f"{value!r} in set={entry!r} (allowed: one value per key; give it in one set= entry)")
+            seen.setdefault(key, (value, entry))
+    return " ".join(entries)
+
+
+def _leaves(d: dict, path: tuple = ()):
+    """(key path, value) of every leaf of nested dicts (a dict value is a branch)."""
+    for k, v in d.items():
+        if isinstance(v, dict) and v:
+            yield from _leaves(v, (*path, str(k)))
+        else:
+            yield (*path, str(k)), v
+
+
+def _get(d, path):
+    for p in path:
+        if not isinstance(d, dict) or p not in d:
+            return _MISSING
+        d = d[p]
+    return d
+
+
+_MISSING = object()
+
+
+def _subschema(s: dict, root: dict) -> dict:
+    while isinstance(s, dict) and "$ref" in s:
+        s = root.get("definitions", {}).get(s["$ref"].rsplit("/", 1)[-1], {})
+    return s if isinstance(s, dict) else {}
+
+
+def _types(s: dict) -> set:
+    t = s.get("type")
+    return set(t) if isinstance(t, list) else ({t} if t else set())
+
+
+def coerce(value, s: dict, root: dict):
+    """Read values as the schema expects them: a number written ``2e8``, ``1e-3`` or
+    ``2.0e+8`` (a string to YAML 1.1) as a number where a number is expected, an integral
+    float (``2.0e+3``) as an integer where an integer is, and a number (``2024``) as a
+    string where only a string is (a folder name). Works in place on dicts and lists."""
+    s = _subschema(s, root)
+    t = _types(s)
+    numeric = t & {"number", "integer"}
+    if isinstance(value, str) and numeric and "string" not in t and NUMBER_RE.match(value.strip()):
+        x = float(value)
+        return int(x) if "integer" in t and "number" not in t and x.is_integer() else x
+    if (isinstance(value, float) and t == {"integer"} or t == {"integer", "null"}) and isinstance(value, float) \
+            and math.isfinite(value) and value.is_integer():
+        return int(value)
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and "string" in t and not numeric \
+            and "enum" not in s and math.isfinite(value):
+        return str(value)
+    if isinstance(value, dict):
+        props = s.get("properties", {})
+        extra = s.get("additionalProperties")
+        for k in list(value):
+            sub = props.get(k, extra if isinstance(extra, dict) else None)
+            if isinstance(sub, dict):
+                value[k] = coerce(value[k], sub, root)
+    elif isinstance(value, list) and isinstance(s.get("items"), dict):
+        for i, v in enumerate(value):
+            value[i] = coerce(v, s["items"], root)
+    return value
+
+
+def non_finite(cfg, path: tuple = ()) -> list[str]:
+    """One line per NaN or +-inf anywhere in the settings (every numeric key)."""
+    out = []
+    if isinstance(cfg, dict):
+        for k, v in cfg.items():
+            out += non_finite(v, (*path, str(k)))
+    elif isinstance(cfg, list):
+        for i, v in enumerate(cfg):
+            out += non_finite(v, (*path, str(i)))
+    elif isinstance(cfg, float) and not math.isfinite(cfg):
+        out.append(f"invalid setting {'.'.join(path)}: {cfg} is not a finite number (allowed: a finite number)")
+    return out
+
+
+def _partial(schema):
+    """The schema with nothing required and no defaults: what a scale preset may set."""
+    if isinstance(schema, dict):
+        return {k: _partial(v) for k, v in schema.items() if k not in ("required", "default")}
+    if isinstance(schema, list):
+        return [_partial(v) for v in schema]
+    return schema
+
+
+def check_scales(scales, schema: dict) -> list[str]:
+    """Every preset under ``scales:`` (not only the one in use): its name one of the
+    scales, its keys and types those of the schema (a typo under ``scales:`` is refused)."""
+    if not isinstance(scales, dict):
+        return [f"invalid setting scales: {scales!r} (allowed: type object)"]
+    names = sorted(schema["properties"]["scale"].get("enum", []))
+    partial = _partial(schema)
+    lines = []
+    for name, preset in scales.items():
+        if names and name not in names:
+            close = difflib.get_close_matches(str(name), names, n=1)
+            hint = f"; did you mean {close[0]}?" if close else ""
+            lines.append(f"invalid setting scales.{name}: unknown scale preset (allowed keys: {', '.join(names)}{hint})")
+            continue
+        if not isinstance(preset, dict):
+            lines.append(f"invalid setting scales.{name}: {preset!r} (allowed: type object)")
+            continue
+        preset = coerce(copy.deepcopy(preset), schema, schema)
+        for err in sorted(jsonschema.Draft7Validator(partial).iter_errors(preset), key=lambda e: list(e.absolute_path)):
+            err.path.appendleft(name)
+            err.path.appendleft("scales")
+            lines.append(_describe(err))
+        lines += non_finite(preset, ("scales", str(name)))
+    return lines
+
+
+def precedence(file_cfg: dict, overrides: dict | None, scale: str, source: str = "config/config.yaml") -> list[str]:
+    """One line per value of the configuration file that the scale preset or the command
+    line (``--config``, ``set=``) overrides: which value wins, and from where."""
+    file_cfg = file_cfg or {}
+    over = _overrides(overrides)
+    preset = ((file_cfg.get("scales") or {}).get(scale) or {}) if isinstance(file_cfg.get("scales"), dict) else {}
+    keys = {}
+    for path, value in _leaves(preset) if isinstance(preset, dict) else ():
+        keys[path] = (value, f"scales.{scale}")
+    for path, value in _leaves(over):
+        if path[0] not in ("results_root", "scale", "measured", SET_KEY) and path[0] != "scales":
+            keys[path] = (value, "the command line")
+    lines = []
+    for path, (value, where) in keys.items():
+        base = _get(file_cfg, path)
+        if base is _MISSING or base == value or isinstance(base, dict):
+            continue
+        via = ""
+        if where == "the command line" and _get(preset, path) is not _MISSING and _get(preset, path) != value:
+            via = f", scales.{scale} {_get(preset, path)!r}"
+        lines.append(f"setting {'.'.join(path)} = {value!r} from {where} (overrides {base!r} in {source}{via})")
+    return lines
+
+
 def resolve(raw: dict, overrides: dict | None = None, schema: dict | None = None,
             checks: Iterable[Callable[[dict], None]] | None = None) -> dict:
     """Apply the scale preset, then the user's overrides; validate, fill defaults, check.
@@ -220,11 +434,24 @@ def resolve(raw: dict, overrides: dict | None = None, schema: dict | None = None
         raise ConfigError(f"invalid setting scale: {scale!r} (allowed: one of {names or 'none defined'})")
     if not isinstance(scales[scale], dict):
         raise ConfigError(f"invalid setting scales.{scale}: {scales[scale]!r} (allowed: type object)")
-    cfg = deep_merge(deep_merge(raw, scales[scale]), overrides)
     schema = schema or load_schema()
+    cli_scales = overrides.get("scales")
+    if isinstance(cli_scales, dict) and any(k != scale for k in cli_scales):
+        other = sorted(str(k) for k in cli_scales if k != scale)
+        raise ConfigError(f"invalid setting scales.{other[0]}: set on the command line, but the scale in use is "
+                          f"{scale!r}, so it would change nothing (allowed: scales.{scale}.KEY, or the key itself)")
+    lines = check_scales(scales, schema)
+    if lines:  # the preset's own lines, not again as the merged settings' errors
+        raise ConfigError("\n".join(dict.fromkeys(lines)))
+    cfg = deep_merge(deep_merge(raw, scales[scale]), overrides)
+    cfg = coerce(cfg, schema, schema)
+    lines = non_finite({k: v for k, v in cfg.items() if k != "scales"})
+    bad = {ln.split(":", 1)[0] for ln in lines}
     errors = sorted(_Validator(schema).iter_errors(cfg), key=lambda e: list(e.absolute_path))
-    if errors:
-        raise ConfigError("\n".join(_describe(e) for e in errors))
+    lines += [_describe(e) for e in errors if not (e.absolute_path and e.absolute_path[0] == "scales")
+              and f"invalid setting {'.'.join(str(x) for x in e.absolute_path)}" not in bad]
+    if lines:
+        raise ConfigError("\n".join(dict.fromkeys(lines)))
     for fn in all_checks() if checks is None else checks:
         fn(cfg)
     return cfg
@@ -233,5 +460,4 @@ def resolve(raw: dict, overrides: dict | None = None, schema: dict | None = None
 def load(path: Path | str = DEFAULT_CONFIG, overrides: dict | None = None,
          checks: Iterable[Callable[[dict], None]] | None = None) -> dict:
     """Read a configuration file and :func:`resolve` it (``checks`` as there)."""
-    raw = yaml.safe_load(Path(path).read_text())
-    return resolve(raw, overrides, checks=checks)
+    return resolve(read_yaml(path), overrides, checks=checks)

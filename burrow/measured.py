@@ -18,7 +18,12 @@ column                    meaning
 ========================  =====================================================
 
 Extra columns are kept. :func:`read_tidy` raises :class:`MeasuredDataError`
-naming the missing column, or the column, test and row of a bad value.
+naming the missing column, or the column, test and row of a bad value; units
+are checked (a sigma3 below 1 kPa is taken as MPa, an axial strain above 0.5 as
+percent, both refused). :func:`read_compression` is the one reader of the
+calibration and the missing-effect workflow: it refuses, besides, a negative
+axial strain and an unload-reload loop. The Snakefile reads every measured file
+this way when the workflow loads, before any job.
 
 LEAP-2015 (``data/ottawa_f65_leap2015/raw``): :func:`read_leap` converts
 the 16 GWU files to the same form, plus ``mode`` (TC|TE) and ``e0``:
@@ -40,6 +45,7 @@ the 16 GWU files to the same form, plus ``mode`` (TC|TE) and ``e0``:
 """
 from __future__ import annotations
 
+import io
 import re
 from pathlib import Path
 
@@ -50,6 +56,11 @@ from . import DATA
 
 #: largest accepted (max - min) / median of a test's row-by-row sigma3_kPa
 SIGMA3_MAX_SPREAD = 0.05
+#: smallest accepted confining stress, kPa: below it the file is taken to give MPa (0.1 = 100 kPa)
+SIGMA3_MIN_KPA = 1.0
+#: largest accepted |axial strain|, a fraction: a triaxial test ends well below 50 %, so a
+#: larger value is a strain in percent
+AXIAL_STRAIN_MAX = 0.5
 
 TIDY_COLUMNS = ("test", "sigma3_kPa", "axial_strain", "volumetric_strain", "deviator_kPa")
 LEAP_DIR = DATA / "ottawa_f65_leap2015" / "raw"
@@ -99,13 +110,29 @@ def validate_tidy(df: pd.DataFrame, source: str = "measured data",
             f"{source}: sigma3_kPa = {df['sigma3_kPa'].iloc[i]} in test {df['test'].iloc[i]!r} "
             f"(data row {i + 1}); the effective confining stress must be > 0 kPa"
         )
+    low = df["sigma3_kPa"] < SIGMA3_MIN_KPA
+    if low.any():
+        i = int(np.flatnonzero(low.to_numpy())[0])
+        raise MeasuredDataError(
+            f"{source}: sigma3_kPa = {df['sigma3_kPa'].iloc[i]:g} in test {df['test'].iloc[i]!r} (data row {i + 1}) "
+            f"is below {SIGMA3_MIN_KPA:g} kPa: a confining stress in MPa? (allowed: kPa, >= {SIGMA3_MIN_KPA:g}; "
+            "multiply MPa by 1000)"
+        )
+    big = df["axial_strain"].abs() > AXIAL_STRAIN_MAX
+    if big.any() and not (df["axial_strain"].abs() > 1.0).any():
+        i = int(np.flatnonzero(big.to_numpy())[0])
+        raise MeasuredDataError(
+            f"{source}: axial_strain = {df['axial_strain'].iloc[i]:g} in test {df['test'].iloc[i]!r} (data row {i + 1}) "
+            f"is above {AXIAL_STRAIN_MAX:g}: strain in percent? (allowed: fractions, |axial_strain| <= "
+            f"{AXIAL_STRAIN_MAX:g}; divide percent values by 100)"
+        )
     for col in ("axial_strain", "volumetric_strain"):
         big = df[col].abs() > 1.0
         if big.any():
             i = int(np.flatnonzero(big.to_numpy())[0])
             raise MeasuredDataError(
                 f"{source}: {col} = {df[col].iloc[i]} in test {df['test'].iloc[i]!r} (data row {i + 1}); "
-                "strains are fractions in [-1, 1] (percent values must be divided by 100)"
+                "strains are fractions in [-1, 1]: strain in percent? (percent values must be divided by 100)"
             )
     if not 0.0 <= float(sigma3_max_spread) <= 1.0:
         raise ValueError(f"sigma3_max_spread = {sigma3_max_spread}: allowed 0 .. 1 (a fraction of the median)")
@@ -133,16 +160,75 @@ def validate_tidy(df: pd.DataFrame, source: str = "measured data",
 
 
 def read_tidy(path: str | Path, sigma3_max_spread: float = SIGMA3_MAX_SPREAD) -> pd.DataFrame:
-    """Read a tidy CSV of measured curves (``#`` lines are comments)."""
+    """Read a tidy CSV of measured curves.
+
+    A line whose first non-blank character is ``#`` is a comment; a ``#`` inside a
+    line is data (a test named ``Test #1`` keeps its name). A folder, a binary file or
+    a file that is not UTF-8 text is refused, naming the path.
+    """
     path = Path(path)
+    if path.is_dir():
+        raise MeasuredDataError(f"measured data file {path} is a folder, not a CSV file")
     if not path.is_file():
         raise MeasuredDataError(f"measured data file {path} does not exist")
+    raw = path.read_bytes()
     try:
-        df = pd.read_csv(path, comment="#", skipinitialspace=True)
-    except pd.errors.EmptyDataError:
-        raise MeasuredDataError(f"{path}: empty file (expected a header {','.join(TIDY_COLUMNS)})") from None
+        if b"\0" in raw:
+            raise UnicodeDecodeError("utf-8", raw, raw.index(b"\0"), raw.index(b"\0") + 1, "NUL byte")
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        raise MeasuredDataError(f"{path}: not a text CSV file (byte {err.start}: {err.reason}; "
+                                f"expected UTF-8 text with a header {','.join(TIDY_COLUMNS)})") from None
+    lines = [ln for ln in text.splitlines() if not ln.lstrip().startswith("#")]
+    if not any(ln.strip() for ln in lines):
+        raise MeasuredDataError(f"{path}: empty file (expected a header {','.join(TIDY_COLUMNS)})")
+    header = next(ln for ln in lines if ln.strip())
+    if ";" in header and "," not in header:
+        raise MeasuredDataError(f"{path}: the header is separated by semicolons ({header.strip()!r}); "
+                                f"the file must be comma-separated (header {','.join(TIDY_COLUMNS)})")
+    try:
+        df = pd.read_csv(io.StringIO("\n".join(lines)), skipinitialspace=True)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError) as err:
+        raise MeasuredDataError(f"{path}: not a readable CSV table ({' '.join(str(err).split())})") from None
     df.columns = [str(c).strip() for c in df.columns]
     return validate_tidy(df, source=str(path), sigma3_max_spread=sigma3_max_spread)
+
+
+def check_compression(df: pd.DataFrame, source: str) -> pd.DataFrame:
+    """The checks of a tidy table that the model's compression tests need (calibration
+    and the missing-effect workflow alike): no negative axial strain (an extension
+    test), and each test's axial strain never decreasing (an unload-reload loop: the
+    model shears monotonically, so the loop would be read as a second loading)."""
+    neg = df["axial_strain"] < 0
+    if neg.any():
+        i = int(np.flatnonzero(neg.to_numpy())[0])
+        raise MeasuredDataError(
+            f"{source}: negative axial strain {df['axial_strain'].iloc[i]:g} in test {df['test'].iloc[i]!r} "
+            f"(data row {i + 1}; an extension test?); the model shears in compression only "
+            "(allowed: axial_strain >= 0, compression positive)")
+    for name, g in df.groupby("test", sort=False):
+        ea = g["axial_strain"].to_numpy(float)
+        back = np.flatnonzero(np.diff(ea) < 0)
+        if back.size:
+            j = int(back[0]) + 1
+            raise MeasuredDataError(
+                f"{source}: test {name!r} unloads at data row {int(g.index[j]) + 1} (axial strain {ea[j - 1]:g} "
+                f"then {ea[j]:g}: an unload-reload loop?); the model shears monotonically "
+                "(allowed: each test's axial strain never decreasing; give the monotonic loading branch only)")
+    return df
+
+
+def read_compression(path: str | Path, sigma3_max_spread: float = SIGMA3_MAX_SPREAD) -> pd.DataFrame:
+    """:func:`read_tidy` and :func:`check_compression`: the one reader of measured
+    compression tests, for the calibration and the missing-effect workflow."""
+    return check_compression(read_tidy(path, sigma3_max_spread), str(path))
+
+
+def content_key(path: str | Path, n: int = 10) -> str:
+    """The first ``n`` hex digits of the file's SHA-256 (an output folder keyed by content)."""
+    import hashlib
+
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:n]
 
 
 def _read_leap_file(f: Path) -> pd.DataFrame:

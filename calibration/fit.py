@@ -62,7 +62,8 @@ def load_targets(cfg: dict) -> dict[float, pd.DataFrame]:
     """
     m = cfg["calibration"]["measured"]
     if m.get("file"):
-        df = burrow_measured.read_tidy(REPO / m["file"] if not Path(m["file"]).is_absolute() else m["file"])
+        # the one reader of measured compression tests (the missing-effect workflow's too)
+        df = burrow_measured.read_compression(REPO / m["file"] if not Path(m["file"]).is_absolute() else m["file"])
     else:
         df = burrow_measured.read_leap(m.get("dir"), modes=("TC",), e0=m["e0"])
     out = {}

@@ -13,13 +13,16 @@ def load_measured(path, dcfg: dict) -> tuple[pd.DataFrame, dict]:
     q/sigma3, so a 0.05 kPa difference is immaterial), which lets datasets
     measured at the same nominal stresses share the cached runs.
     """
-    df = measured_io.read_tidy(path, sigma3_max_spread=dcfg["sigma3_max_spread"])
+    # the one reader of measured compression tests (the calibration's too): units,
+    # negative strains and unload-reload loops are refused there, naming the test and row
+    df = measured_io.read_compression(path, sigma3_max_spread=dcfg["sigma3_max_spread"])
     step = float(dcfg["sigma3_round_kPa"])
     tests = {}
     for name, g in df.groupby("test", sort=False):
         s3 = float(g["sigma3_kPa"].iloc[0])
         tests[name] = round(s3 / step) * step if step > 0 else s3
-    if (df["axial_strain"] < 0).any():
-        raise measured_io.MeasuredDataError(
-            f"{path}: negative axial strain (an extension test?); the model shears in compression only")
+        if tests[name] <= 0:
+            raise measured_io.MeasuredDataError(
+                f"{path}: test {name!r} at sigma3_kPa = {s3:g} rounds to {tests[name]:g} kPa at "
+                f"discrepancy.sigma3_round_kPa = {step:g} (allowed: sigma3_kPa >= {step / 2:g}, or a smaller step)")
     return df, tests
