@@ -16,6 +16,14 @@ CAL_PRESET = CFG["calibration"]["preset"]
 CAL_READINGS = CFG["calibration"]["kratio_readings"]
 CAL_DIR = f"{ROOT}/calibration"
 CAL_CACHE = f"{CAL_DIR}/cache"
+# the fits' folder: calibration/{preset}/ for the LEAP-2015 tests; a user's file
+# (calibration.measured.file, checked when the workflow loaded) is an input of the fits
+# and keys the folder by its content, calibration/<stem>-<SHA-256 digits>/{preset}/
+if MEASURED["calibration"] is None:
+    CAL_MEASURED, CAL_OUT = [], CAL_DIR
+else:
+    CAL_MEASURED = [MEASURED["calibration"][0]]
+    CAL_OUT = f"{CAL_DIR}/{Path(CAL_MEASURED[0]).stem}-{MEASURED['calibration'][1]}"
 
 
 wildcard_constraints:
@@ -25,8 +33,8 @@ wildcard_constraints:
 
 rule calibrate:
     input:
-        f"{CAL_DIR}/{CAL_PRESET}/calibration.json",
-        f"{CAL_DIR}/{CAL_PRESET}/calibration.png",
+        f"{CAL_OUT}/{CAL_PRESET}/calibration.json",
+        f"{CAL_OUT}/{CAL_PRESET}/calibration.png",
 
 
 rule calibration_fit:
@@ -35,13 +43,14 @@ rule calibration_fit:
     input:
         deck=TRIAXIAL_DECKS,
         engine=ENGINE,
+        measured=CAL_MEASURED,
     output:
-        f"{CAL_DIR}/{{cal_preset}}/fit_{{reading}}.json",
+        f"{CAL_OUT}/{{cal_preset}}/fit_{{reading}}.json",
     params:
         cfg=CFG,
         cache=CAL_CACHE,
     log:
-        f"{CAL_DIR}/{{cal_preset}}/logs/fit_{{reading}}.log",
+        f"{CAL_OUT}/{{cal_preset}}/logs/fit_{{reading}}.log",
     # the triaxial runs of one optimiser round go in parallel inside the job (a process
     # pool of `threads` workers); with few cores the readings then run one after the other
     threads: workflow.cores
@@ -53,15 +62,15 @@ rule calibration_report:
     conda:
         "../envs/burrow.yaml"
     input:
-        fits=expand(f"{CAL_DIR}/{{{{cal_preset}}}}/fit_{{reading}}.json", reading=CAL_READINGS),
+        fits=expand(f"{CAL_OUT}/{{{{cal_preset}}}}/fit_{{reading}}.json", reading=CAL_READINGS),
     output:
-        json=f"{CAL_DIR}/{{cal_preset}}/calibration.json",
-        png=f"{CAL_DIR}/{{cal_preset}}/calibration.png",
+        json=f"{CAL_OUT}/{{cal_preset}}/calibration.json",
+        png=f"{CAL_OUT}/{{cal_preset}}/calibration.png",
     params:
         cfg=CFG,
         cache=CAL_CACHE,
     log:
-        f"{CAL_DIR}/{{cal_preset}}/logs/report.log",
+        f"{CAL_OUT}/{{cal_preset}}/logs/report.log",
     script:
         "../calibration/jobs.py"
 

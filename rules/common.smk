@@ -11,7 +11,7 @@
 # stderr and any traceback go to the log the rule declares (every Python rule has
 # one), and an error fails the job. No `run` blocks, no `shell` calling python;
 # `shell` is kept for programs that are not the project's Python: the engine build
-# (make) and the nested Snakemake of the targets paper and report.
+# (make) and the nested Snakemake of the target report.
 import json
 import shlex
 import sys
@@ -28,10 +28,11 @@ RANKS = CFG["engine"]["mpi_ranks"]
 RESULTS = f"{ROOT}/{SCALE}"
 # the Snakemake of this environment (.venv need not be on PATH)
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
-# the user's --config values, for the rules that start Snakemake again (paper, report)
+# the user's --config values (CLI_OVERRIDES, the Snakefile: several set= merged), for the
+# rule that starts Snakemake again (report)
 CLI_CONFIG = " ".join(
     shlex.quote(f"{k}={v if isinstance(v, str) else json.dumps(v)}")
-    for k, v in workflow.config_settings.config.items()
+    for k, v in CLI_OVERRIDES.items()
 )
 
 # the triaxial cells' decks (calibrate.smk, discrepancy.smk): the preset's `cell` picks one

@@ -1,6 +1,7 @@
 # Stage: discrepancy, the missing-effect workflow (SPEC section 9, discrepancy/).
 #   snakemake --cores 2 discrepancy --config measured=PATH
-# -> {results_root}/discrepancy/<stem of PATH>/report.json, report.md, curves.png, features.png
+# -> {results_root}/discrepancy/<stem of PATH>-<its content's SHA-256, 10 digits>/report.json, report.md,
+#    curves.png, features.png (the LEAP default: discrepancy/ottawa_f65_TC_e<e0>/)
 # One job per design group (the baseline, each candidate, the extra seeds), so
 # Snakemake runs the groups' DEM runs in parallel; every run is cached by its
 # parameters under discrepancy.cache_root (null: {results_root}/discrepancy/cache)
@@ -14,8 +15,15 @@ DQ = dict(CFG["discrepancy"])
 DQ["cache_root"] = DQ["cache_root"] or f"{ROOT}/discrepancy/cache"
 DQ_LEAP_DIR = _DQ_DATA / "ottawa_f65_leap2015" / "raw"
 DQ_LEAP = f"{ROOT}/discrepancy/ottawa_f65_TC_e{round(DQ['leap']['e0'] * 1000)}.csv"
-DQ_MEASURED = DQ_LEAP if CFG["measured"] == "leap" else CFG["measured"]
-DQ_OUT = f"{ROOT}/discrepancy/{Path(DQ_MEASURED).stem}"
+# a user's file (checked when the workflow loaded, the Snakefile) is an input of every
+# rule that reads it, and its folder is keyed by its content: <stem>-<SHA-256 digits>,
+# so an edited file reruns in a fresh folder and two files named alike never share one
+if MEASURED["discrepancy"] is None:
+    DQ_MEASURED = DQ_LEAP
+    DQ_OUT = f"{ROOT}/discrepancy/{Path(DQ_LEAP).stem}"
+else:
+    DQ_MEASURED, _dq_key = MEASURED["discrepancy"]
+    DQ_OUT = f"{ROOT}/discrepancy/{Path(DQ_MEASURED).stem}-{_dq_key}"
 DQ_GROUPS = ["baseline", *DQ["candidates"], "seeds"]
 DQ_JSON = _dq_json.dumps(DQ, sort_keys=True)
 DQ_ENGINE = _dq_json.dumps(CFG["engine"], sort_keys=True)

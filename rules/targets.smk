@@ -4,16 +4,9 @@
 
 # The whole study at the paper's scale (the refined bed, 45,273 grains: about a day
 # on 2 cores as projected in docs/paper/cost.md; the uniform 343,125-grain bed about a
-# week). Every rule takes its settings from the scale-resolved CFG, so
-# the paper scale is run as the same pipeline with scale=paper.
+# week). Naming the target sets scale=paper when the workflow loads (the Snakefile), so
+# `paper` is `all` at the paper scale: the same rules, checked at load like any other
+# run, and `snakemake -n paper` lists every job it runs.
 rule paper:
-    conda:
-        "../envs/burrow.yaml"
-    log:
-        f"{ROOT}/paper/pipeline.log",
-    threads: workflow.cores
-    params:
-        snakemake=SNAKEMAKE,
-        config=CLI_CONFIG,
-    shell:
-        "{params.snakemake} --cores {threads} --nolock --config {params.config} scale=paper -- all > {log} 2>&1"
+    input:
+        ALL_TARGETS,

@@ -336,7 +336,8 @@ def test_snakemake_interface(workspace, tmp_path):
     assert dry.returncode == 0, dry.stdout + dry.stderr
     if "rule engine:" in dry.stdout:
         pytest.skip("snakemake would rebuild the engine first")
-    out = tmp_path / "results" / "discrepancy" / data.stem
+    # the folder is keyed by the file's content (two files named alike never share one)
+    out = tmp_path / "results" / "discrepancy" / f"{data.stem}-{measured_io.content_key(data)}"
     shutil.rmtree(out, ignore_errors=True)
     r = subprocess.run(smk, cwd=REPO, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]

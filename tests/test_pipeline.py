@@ -28,7 +28,8 @@ TARGETS = {
     "engine": {"engine"},
     "meshes": {"mesh_penetrators"},
     "sample": {"prepare_sample"},
-    "paper": {"paper"},
+    "paper": {"paper", "mesh_penetrators", "prepare_sample", "penetration", "burial", "opening", "uplift", "summary",
+              "fig4", "fig5", "fig6", "fig7", "vtk_stage", "timing"},
     "calibrate": {"calibration_fit", "calibration_report"},
     "discrepancy": {"discrepancy_leap", "discrepancy_state", "discrepancy_design", "discrepancy_fit",
                     "discrepancy_verify", "discrepancy_report"},
@@ -109,14 +110,18 @@ def test_scale_switch_dry_runs(tmp_path):
 
 
 def test_paper_target_runs_all_at_the_paper_scale(tmp_path):
-    (job,) = [j for j in dry(tmp_path, "paper", "--config", "set=engine.mpi_ranks=2") if j["rule"] == "paper"]
-    # the inner Snakemake gets the user's settings and the paper scale, and runs `all`
-    assert "scale=paper -- all" in job["shell"], job["shell"]
-    assert f"results_root={tmp_path}" in job["shell"] and "engine.mpi_ranks=2" in job["shell"], job["shell"]
-    # ... which plans the whole study at the paper scale
-    inner = dry(tmp_path, "all", "--config", "scale=paper")
-    assert STUDY_RULES <= {j["rule"] for j in inner}
-    assert f"{tmp_path}/paper/sample/bed.restart" in next(j for j in inner if j["rule"] == "prepare_sample")["output"]
+    # `paper` is `all` at the paper scale in one DAG: the dry run lists every job it runs
+    jobs = dry(tmp_path, "paper", "--config", "set=engine.mpi_ranks=2")
+    assert TARGETS["all"] | {"paper"} <= {j["rule"] for j in jobs}, {j["rule"] for j in jobs}
+    assert len(jobs) > 20, [j["rule"] for j in jobs]
+    assert f"{tmp_path}/paper/sample/bed.restart" in next(j for j in jobs if j["rule"] == "prepare_sample")["output"]
+    assert all(j["threads"] <= 2 for j in jobs)
+    # the same jobs as `all` at scale=paper
+    inner = dry(tmp_path, "all", "--config", "scale=paper", "set=engine.mpi_ranks=2")
+    assert sorted(j["rule"] for j in inner if j["rule"] != "all") == sorted(j["rule"] for j in jobs if j["rule"] != "paper")
+    # and another scale with the target paper is refused at load
+    p = snakemake(tmp_path, "-n", "paper", "--config", "scale=quick")
+    assert p.returncode != 0 and "invalid setting scale: quick with the target paper" in p.stdout + p.stderr
 
 
 @pytest.fixture(scope="module")
