@@ -1,7 +1,8 @@
 """Physics tests of the project's LIGGGHTS additions (issue 2), by real runs of a few particles.
 
 Each test writes a tiny deck, runs the built engine (results/engine/liggghts) and
-compares what LIGGGHTS reports with the analytic result of the PFC linear law:
+compares what LIGGGHTS reports with the analytic result of the PFC linear law (the
+harness: tests/engine_deck.py; the radial mesh mover: tests/test_engine_mover.py):
 
     kn = pi rbar^2 E* / L   (particle-particle rbar = min(R1,R2), L = R1+R2;
                               particle-wall rbar = L = R1)
@@ -17,87 +18,18 @@ otherwise: we set `dump_modify format` to %.15g where it matters).
 from __future__ import annotations
 
 import math
-import os
 import re
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from burrow import REPO
-
-ENGINE = REPO / "results" / "engine" / "liggghts"
+from engine_deck import ENGINE, KRATIO, MU, MU_R, RHO, cylinder_stl, kn_pair, kn_wall, read_local, run_deck
 
 pytestmark = [
     pytest.mark.engine,
     pytest.mark.skipif(not ENGINE.exists(), reason="engine not built (snakemake --cores 2 engine)"),
 ]
-
-E_STAR = 2.0e8
-KRATIO = 5.0  # kn/ks
-MU = 0.5
-MU_R = 0.7
-RHO = 2650.0
-
-HEADER = """\
-atom_style      granular
-atom_modify     map array sort 0 0
-boundary        f f f
-newton          off
-communicate     single vel yes
-units           si
-processors      {procs}
-region          box block -0.05 0.05 -0.05 0.05 -0.05 0.05 units box
-create_box      2 box
-neighbor        0.001 bin
-neigh_modify    delay 0
-fix m1 all property/global effectiveModulus peratomtypepair 2 {emod} {emod} {emod} {emod}
-fix m2 all property/global stiffnessRatio peratomtypepair 2 {kratio} {kratio} {kratio} {kratio}
-fix m3 all property/global coefficientFriction peratomtypepair 2 {mu} {mu} {mu} {mu}
-fix m4 all property/global coefficientRollingFriction peratomtypepair 2 {mur} {mur} {mur} {mur}
-{extra_props}
-pair_style      gran model pfc/linear tangential history rolling_friction {rolling} {model_opts}
-pair_coeff      * *
-timestep        {dt}
-"""
-
-
-def run_deck(tmp_path: Path, body: str, *, procs: str = "1 1 1", ranks: int = 1, dt: float = 1e-7,
-             extra_props: str = "", model_opts: str = "", rolling: str = "rrlinear", expect_fail: bool = False,
-             **fmt) -> str:
-    deck = HEADER.format(procs=procs, emod=E_STAR, kratio=KRATIO, mu=MU, mur=MU_R, dt=dt, rolling=rolling,
-                         extra_props=extra_props, model_opts=model_opts) + body.format(**fmt)
-    (tmp_path / "in.test").write_text(deck)
-    cmd = [str(ENGINE), "-in", "in.test", "-log", "log.test"]
-    if ranks > 1:
-        cmd = ["mpirun", "--oversubscribe", "-np", str(ranks)] + (
-            ["--allow-run-as-root"] if os.geteuid() == 0 else []) + cmd
-    p = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, errors="replace", timeout=300)
-    out = p.stdout + p.stderr
-    if expect_fail:
-        assert p.returncode != 0 or "ERROR" in out, out[-2000:]
-    else:
-        assert p.returncode == 0 and "ERROR" not in out, out[-3000:]
-    return out
-
-
-def read_local(path: Path) -> np.ndarray:
-    """Last frame of a dump local / dump custom file as a 2-D array."""
-    lines = path.read_text().splitlines()
-    starts = [i for i, l in enumerate(lines) if l.startswith("ITEM: ENTRIES") or l.startswith("ITEM: ATOMS")]
-    assert starts, f"no frame in {path}"
-    rows = [l.split() for l in lines[starts[-1] + 1:] if l.strip() and not l.startswith("ITEM")]
-    return np.array(rows, dtype=float)
-
-
-def kn_pair(r1, r2):
-    rbar = min(r1, r2)
-    return math.pi * rbar ** 2 * E_STAR / (r1 + r2)
-
-
-def kn_wall(r1):
-    return math.pi * r1 * E_STAR
 
 
 TWO_SPHERES = """\
@@ -341,112 +273,6 @@ def test_local_damping_opposes_motion_against_force(tmp_path):
     out = run_deck(tmp_path, body, alpha=alpha, steps=steps, dt=dt)
     vz = float(re.findall(rf"^\s*{steps}\s+(\S+)\s*$", out, re.M)[-1])
     assert vz == pytest.approx(1.0 - (1 + alpha) * 9.81 * steps * dt, rel=1e-9)
-
-
-def cylinder_stl(path: Path, radius: float, z0: float, z1: float, nseg: int = 48, nz: int = 6) -> None:
-    """An open cylinder surface, structured triangles."""
-    th = np.linspace(0, 2 * np.pi, nseg, endpoint=False)
-    zs = np.linspace(z0, z1, nz + 1)
-    with open(path, "w") as f:
-        f.write("solid cyl\n")
-        for k in range(nz):
-            for i in range(nseg):
-                j = (i + 1) % nseg
-                p = [(radius * np.cos(th[a]), radius * np.sin(th[a]), zs[b])
-                     for a, b in ((i, k), (j, k), (j, k + 1), (i, k + 1))]
-                for tri in ((p[0], p[1], p[2]), (p[0], p[2], p[3])):
-                    f.write("facet normal 0 0 0\nouter loop\n")
-                    for v in tri:
-                        f.write("vertex %.15g %.15g %.15g\n" % v)
-                    f.write("endloop\nendfacet\n")
-        f.write("endsolid cyl\n")
-
-
-def read_stl_nodes(path: Path) -> np.ndarray:
-    return np.array([l.split()[1:4] for l in path.read_text().splitlines() if l.strip().startswith("vertex")],
-                    dtype=float)
-
-
-MOVER = """\
-fix             shell all mesh/surface/stress file cyl.stl type 2
-fix             walls all wall/gran model pfc/linear tangential history rolling_friction epsd2 mesh n_meshes 1 meshes shell {wall_opts}
-fix             open all move/mesh mesh shell radial origin 0 0 0 axis 0 0 1 rate {vr}
-{lift}
-{particle}
-dump            m all mesh/stl {steps} shell_*.stl shell
-run             {steps}
-"""
-
-
-@pytest.mark.parametrize("ranks,procs", [(1, "1 1 1"), (2, "2 1 1")])
-def test_radial_mover_grows_cylinder_radius(tmp_path, ranks, procs):
-    r0, vr, dt, steps = 0.01, 0.01, 1e-6, 2000
-    cylinder_stl(tmp_path / "cyl.stl", r0, -0.02, 0.02)
-    run_deck(tmp_path, MOVER, vr=vr, steps=steps, dt=dt, lift="", particle="", wall_opts="", ranks=ranks, procs=procs)
-    nodes = read_stl_nodes(tmp_path / f"shell_{steps}.stl")
-    r = np.hypot(nodes[:, 0], nodes[:, 1])
-    assert np.abs(r - (r0 + vr * steps * dt)).max() < 1e-9
-    # z unchanged
-    assert set(np.round(nodes[:, 2], 12)) <= set(np.round(np.linspace(-0.02, 0.02, 7), 12))
-
-
-def test_radial_mover_stacks_with_linear(tmp_path):
-    r0, vr, vz, dt, steps = 0.01, 0.01, 0.02, 1e-6, 2000
-    cylinder_stl(tmp_path / "cyl.stl", r0, -0.02, 0.02)
-    lift = f"fix             lift all move/mesh mesh shell linear 0 0 {vz}"
-    run_deck(tmp_path, MOVER, vr=vr, steps=steps, dt=dt, lift=lift, particle="", wall_opts="")
-    nodes = read_stl_nodes(tmp_path / f"shell_{steps}.stl")
-    r = np.hypot(nodes[:, 0], nodes[:, 1])
-    assert np.abs(r - (r0 + vr * steps * dt)).max() < 1e-9
-    assert nodes[:, 2].min() == pytest.approx(-0.02 + vz * steps * dt, abs=1e-9)
-    assert nodes[:, 2].max() == pytest.approx(0.02 + vz * steps * dt, abs=1e-9)
-
-
-def test_radial_mover_pushes_resting_particle_at_the_rate(tmp_path):
-    """A particle resting against the outside of the opening cylinder moves out at vr.
-
-    The contact must see the wall's node velocities: compute wall/gran/local
-    reports the wall velocity at the contact point, which must be vr e_r. With
-    critical damping of the contact (beta_n = 1, limitForce on) the particle
-    does not bounce off elastically (which would send it off at 2 vr): it is
-    carried off at about the wall's speed (the clipped dashpot lets go while the
-    relative velocity is still slightly positive: measured 1.08 vr), so its travel
-    is the wall's within 10 %, where a wall that did not move would give 0 and
-    an undamped (elastic) contact 2 vr.
-    """
-    r0, vr, dt, steps, rp = 0.01, 0.01, 1e-6, 20000, 0.002
-    cylinder_stl(tmp_path / "cyl.stl", r0, -0.02, 0.02)
-    x0 = r0 + rp * (1 + 1e-6)  # just not touching: an initial overlap would launch it
-    particle = f"""
-create_atoms    1 single {x0!r} 0 0 units box
-set             atom 1 diameter {2 * rp!r} density 2650
-velocity        all set 0 0 0 units box
-fix             integr all nve/sphere
-compute         cw all wall/gran/local vel
-dump            w all local 10 wall_*.dump c_cw[1] c_cw[2] c_cw[3]
-dump_modify     w format "%.15g %.15g %.15g"
-variable        px equal x[1]
-variable        pvx equal vx[1]
-thermo_style    custom step v_px v_pvx
-thermo_modify   format float %.15g
-thermo          {steps}
-"""
-    props = ("fix m5 all property/global normalDampingRatio peratomtypepair 2 1 1 1 1\n"
-             "fix m6 all property/global shearDampingRatio peratomtypepair 2 0 0 0 0")
-    opts = "criticalDamping on limitForce on"
-    out = run_deck(tmp_path, MOVER, vr=vr, steps=steps, dt=dt, lift="", particle=particle,
-                   extra_props=props, model_opts=opts, wall_opts=opts)
-    px, pvx = map(float, re.findall(rf"^\s*{steps}\s+(\S+)\s+(\S+)\s*$", out, re.M)[-1])
-    travel = vr * steps * dt
-    assert px - x0 == pytest.approx(travel, rel=0.10)
-    # the wall velocity the contact model sees, wherever there was a contact
-    seen = []
-    for p in tmp_path.glob("wall_*.dump"):
-        lines = p.read_text().split("ITEM: ENTRIES")[-1].strip().splitlines()[1:]
-        seen += [list(map(float, l.split())) for l in lines if l.strip()]
-    seen = np.array(seen)
-    assert len(seen) >= 2
-    assert np.allclose(seen, [vr, 0.0, 0.0], atol=1e-12)
 
 
 BAD = [
