@@ -42,7 +42,7 @@ from burrow.config import ConfigError
 
 from study_runs import forces as F
 from study_runs import geometry as G
-from study_runs import stages
+from study_runs import resume, stages
 
 DECK = REPO / "liggghts_inputs" / "in.cycle.liggghts"
 PHASES = ("shell_opens", "foot_probes", "foot_dilates", "shell_closes", "shell_pulled", "foot_contracts")
@@ -290,11 +290,6 @@ def _phase_variables(pl: Plan, p: Phase, restart_in: str) -> dict:
                 vr_shell=p.vr_shell, vr_foot=p.vr_foot, step_start=p.step_start, step_end=p.step_end)
 
 
-def _fingerprint(deck: Path, variables: dict, files: dict) -> str:
-    fake = stages.Plan("cycle", "", Path("."), deck, variables, files, None)
-    return stages.fingerprint(fake)
-
-
 def run_phase(cfg: dict, pl: Plan, p: Phase, previous: Path, *, ranks: int = 1,
               log: Path | None = None, stop_at_s: float | None = None) -> Path | None:
     """Run (or resume, or keep) one phase; return its folder (None when stopped, tests)."""
@@ -303,12 +298,12 @@ def run_phase(cfg: dict, pl: Plan, p: Phase, previous: Path, *, ranks: int = 1,
     files = {"previous.restart": previous, "shell.stl": pl.extra["shell.stl"],
              "foot.stl": pl.extra["foot.stl"], "stem.stl": pl.rundir / "stem.stl"}
     variables = _phase_variables(pl, p, "previous.restart")
-    fp = _fingerprint(DECK, variables, files)
+    fp = resume.fingerprint(DECK, variables, files)
     state_file = d / "attempts.json"
     state = json.loads(state_file.read_text()) if state_file.exists() else None
     if state and state.get("fingerprint") == fp and state.get("done") and (d / "final.restart").exists():
         return d
-    last = stages.latest_restart(d, "phase")
+    last = resume.latest_restart(d, "phase")
     if state and state.get("fingerprint") == fp and last is not None and last[0] < p.step_end:
         part = len(state["attempts"])
         start = last[0]

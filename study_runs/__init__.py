@@ -6,6 +6,8 @@ each a LIGGGHTS deck in liggghts_inputs/ run from the previous state's restart.
 
 - :mod:`study_runs.stages`: derive the deck variables from the configuration and
   the sample report, run or resume a stage, write forces.csv;
+- :mod:`study_runs.resume`: a run's fingerprint and its latest whole restart file
+  (the resume of the stages and of the burrowing cycle);
 - :mod:`study_runs.forces`: force files (ave/time, wall-contact dumps), F_exp,
   sign conventions;
 - :mod:`study_runs.geometry`: STL meshes, outward normals, moved meshes, the

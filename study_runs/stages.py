@@ -8,14 +8,13 @@ run folder `results/{scale}/{case}/{stage}/`.
 Resume: the deck writes restart files every `output.restart_interval_s` into
 `restart/`; `restart/attempts.json` records a fingerprint of the deck and its
 variables (and the input files). A rerun with the same fingerprint resumes from
-the latest whole restart file (`latest_restart`), running only the remaining steps, and its force output
+the latest whole restart file (`study_runs.resume`), running only the remaining steps, and its force output
 (one file per attempt) is merged with the earlier attempts'; a rerun with a
 different fingerprint starts over. After a successful run the restart files are
 removed (final.restart hands the state on to the next stage).
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import os
@@ -36,13 +35,12 @@ from burrow.config import ConfigError
 from . import forces as F
 from . import geometry as G
 from . import smk
+from .resume import fingerprint, latest_restart
 
 STAGES = smk.STAGES
 PREVIOUS = {"opening": "burial", "uplift": "opening"}
 DECK_DIR = REPO / "liggghts_inputs"
 # run-control variables: they change from attempt to attempt, not the physics
-_CONTROL = ("resume", "resume_file", "part", "t_stop")
-
 
 def deck_path(stage: str) -> Path:
     return DECK_DIR / f"in.{stage}.liggghts"
@@ -330,65 +328,7 @@ def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
     return Plan(stage, case, rundir, deck_path(stage), variables, extra, kin, meta, meshes["shell"], meshes["foot"])
 
 
-# --------------------------------------------------------------------------- resume
-
-
-def _file_digest(p: Path) -> str:
-    h = hashlib.sha256()
-    with open(p, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
-def fingerprint(p: Plan) -> str:
-    h = hashlib.sha256()
-    h.update(p.deck.read_bytes())
-    for block in liggghts.deck_blocks(p.deck):
-        h.update(block.read_bytes())
-    h.update(json.dumps({k: v for k, v in p.variables.items() if k not in _CONTROL}, sort_keys=True,
-                        default=str).encode())
-    for name in sorted(p.extra_files):
-        h.update(name.encode())
-        h.update(_file_digest(Path(p.extra_files[name])).encode())
-    return h.hexdigest()
-
-
-_RESTART_RE = re.compile(r"\.(\d+)\.restart$")
-
-
-def last_force_step(rundir: Path) -> int:
-    """The last step of any attempt's force output (-1 if none). The ave/time file is
-    flushed row by row, so a killed attempt leaves every row it computed."""
-    last = -1
-    for f in rundir.glob("forces_raw.*.txt"):
-        for line in f.read_text(errors="replace").splitlines():
-            tok = line.split()
-            if len(tok) == 1 + len(F.RAW_COLUMNS) and not line.startswith("#"):
-                last = max(last, int(float(tok[0])))
-    return last
-
-
-def latest_restart(rundir: Path, stage: str) -> tuple[int, Path] | None:
-    """The latest restart file a resume can take: (step, path), or None.
-
-    LIGGGHTS writes a periodic restart in place, so a run killed while writing one
-    leaves it partial. A restart at step s is known whole when the run went on past
-    it (a force row after s: LIGGGHTS computes a later step only after it closed
-    the restart of step s) or when every attempt ended by itself (its wall time is
-    in attempts.json; an interrupted or failed attempt has none).
-    """
-    state_file = rundir / "restart" / "attempts.json"
-    attempts = json.loads(state_file.read_text())["attempts"] if state_file.exists() else []
-    all_ended = bool(attempts) and all("wall_s" in a for a in attempts)
-    reached = last_force_step(rundir)
-    found = []
-    for f in (rundir / "restart").glob(f"{stage}.*.restart"):
-        m = _RESTART_RE.search(f.name)
-        if m:
-            found.append((int(m.group(1)), f))
-    whole = [(s, f) for s, f in found if all_ended or s < reached]
-    return max(whole, key=lambda sf: sf[0]) if whole else None
+# --------------------------------------------------------------------------- run
 
 
 def _clean(rundir: Path) -> None:
@@ -398,9 +338,6 @@ def _clean(rundir: Path) -> None:
     for d in ("restart", "frames"):
         if (rundir / d).exists():
             shutil.rmtree(rundir / d)
-
-
-# --------------------------------------------------------------------------- run
 
 
 def run(cfg: dict, stage: str, case: str, *, ranks: int = 1, log: str | Path | None = None,
@@ -421,7 +358,7 @@ def run(cfg: dict, stage: str, case: str, *, ranks: int = 1, log: str | Path | N
         (rundir / "overlap.in").write_text(
             G.overlap_variables(p.extra_files["shell.stl"].parent / f"{case}_profile.csv",
                                 p.variables["z_tip0"], float(cfg["burial"]["clearance_m"])))
-    fp = fingerprint(p)
+    fp = fingerprint(p.deck, p.variables, p.extra_files)
     state_file = rundir / "restart" / "attempts.json"
     state = json.loads(state_file.read_text()) if state_file.exists() else None
     last = latest_restart(rundir, stage)

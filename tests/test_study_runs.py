@@ -37,7 +37,7 @@ from burrow import config as burrow_config
 from burrow.config import ConfigError
 from study_runs import forces as F
 from study_runs import geometry as G
-from study_runs import stages
+from study_runs import resume, stages
 
 from conftest import snakemake
 
@@ -176,7 +176,7 @@ def test_resume_takes_only_a_whole_restart(tmp_path):
 
     rundir = tmp_path / "opening"
     (rundir / "restart").mkdir(parents=True)
-    assert stages.latest_restart(rundir, "opening") is None
+    assert resume.latest_restart(rundir, "opening") is None
     for step in (200, 400, 600):
         (rundir / "restart" / f"opening.{step}.restart").write_bytes(b"x")
     row = lambda step: " ".join([str(step)] + ["0.0"] * len(F.RAW_COLUMNS))  # noqa: E731
@@ -184,10 +184,10 @@ def test_resume_takes_only_a_whole_restart(tmp_path):
     (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 601, 100)) + "\n" + row(700)[:5])
     attempts = {"fingerprint": "f", "attempts": [{"part": 0, "start_step": 0, "stop_at_s": None}]}
     (rundir / "restart" / "attempts.json").write_text(json.dumps(attempts))
-    assert stages.latest_restart(rundir, "opening")[0] == 400
+    assert resume.latest_restart(rundir, "opening")[0] == 400
     # the partial row of step 700 was being written: the run went past 600
     (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 701, 100)) + "\n")
-    assert stages.latest_restart(rundir, "opening")[0] == 600
+    assert resume.latest_restart(rundir, "opening")[0] == 600
     # and a partial last row is not read as data
     assert F.read_raw(rundir / "forces_raw.0.txt")[-1, 0] == 700
     (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 701, 100)) + "\n" + row(800)[:9])
@@ -196,7 +196,7 @@ def test_resume_takes_only_a_whole_restart(tmp_path):
     (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 601, 100)) + "\n")
     attempts["attempts"][0]["wall_s"] = 1.0
     (rundir / "restart" / "attempts.json").write_text(json.dumps(attempts))
-    assert stages.latest_restart(rundir, "opening")[0] == 600
+    assert resume.latest_restart(rundir, "opening")[0] == 600
 
 
 # --------------------------------------------------------------------------- engine runs
@@ -385,7 +385,7 @@ def _killed_stage(stage: str, results: Path, sample_dir: Path, mesh_dir: Path, t
         while True:
             assert proc.poll() is None, "the stage ended before it could be interrupted"
             assert time.time() - t0 < timeout
-            if stages.latest_restart(rundir, stage) is not None:   # a restart the run went past
+            if resume.latest_restart(rundir, stage) is not None:   # a restart the run went past
                 return
             time.sleep(0.05)
     finally:
@@ -441,7 +441,7 @@ def test_killed_stage_resumes_from_its_restart(inputs, tmp_path):
     assert not (rundir / "forces.csv").exists()
     p = stages.plan(cfg, "opening", CASE, results=cut_res, **kw)
     dt, n_out = p.variables["dt"], p.meta["steps_per_output"]
-    step_r = stages.latest_restart(rundir, "opening")[0]
+    step_r = resume.latest_restart(rundir, "opening")[0]
     assert 0 < step_r < p.meta["steps"] and step_r % round(RESUME_RESTART / dt) == 0
     cut = F.read_csv(stages.run(cfg, "opening", CASE, results=cut_res, **kw))
     attempts = json.loads((rundir / "stage_report.json").read_text())["attempts"]
