@@ -119,6 +119,20 @@ def deck_blocks(deck: str | os.PathLike) -> list[Path]:
     return found
 
 
+#: what LIGGGHTS prints when SIGINT/SIGTERM reaches it (it then writes a forced restart and quits)
+INTERRUPT_MARK = "SIGINT/SIGTERM caught"
+FORCED_RESTART_GLOB = "restart_forced_liggghts_*.data"
+
+
+def remove_forced_restarts(rundir: str | os.PathLike) -> list[Path]:
+    """Remove the restart files LIGGGHTS writes when interrupted (``restart_forced_*.data``):
+    a state at an arbitrary step, never a result. Returns the files removed."""
+    found = sorted(Path(rundir).glob(FORCED_RESTART_GLOB))
+    for f in found:
+        f.unlink(missing_ok=True)
+    return found
+
+
 def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[str, object] | None = None,
         *, binary: str | os.PathLike | None = None, ranks: int = 1, screen_log: str | os.PathLike | None = None,
         echo: bool = True, extra_files: Mapping[str, str | os.PathLike] | None = None,
@@ -148,6 +162,7 @@ def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[s
     cmd = command(local_deck.name, variables or {}, exe, ranks=ranks)
     screen_path = Path(screen_log) if screen_log else rundir / "screen.log"
     screen_path.parent.mkdir(parents=True, exist_ok=True)
+    remove_forced_restarts(rundir)  # an earlier interrupted run's
     with open(screen_path, "w") as screen:
         screen.write("# " + " ".join(cmd) + "\n")
         screen.flush()
@@ -155,14 +170,28 @@ def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[s
                                 text=True, errors="replace", bufsize=1)
         assert proc.stdout is not None
         chunks = []
-        for line in proc.stdout:
-            screen.write(line)
-            chunks.append(line)
-            if echo:
-                sys.stderr.write(line)
-        rc = proc.wait(timeout=timeout)
+        try:
+            for line in proc.stdout:
+                screen.write(line)
+                chunks.append(line)
+                if echo:
+                    sys.stderr.write(line)
+            rc = proc.wait(timeout=timeout)
+        except BaseException:
+            # Ctrl-C reaches the engine too: it writes restart_forced_*.data and quits;
+            # wait for it, so that file is removed here and never taken as a result
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+            remove_forced_restarts(rundir)
+            raise
     text = "".join(chunks)
     where = f" in {rundir} ({local_deck.name})"
+    if remove_forced_restarts(rundir) or INTERRUPT_MARK in text:
+        raise LiggghtsError(f"LIGGGHTS was interrupted (SIGINT/SIGTERM){where}: the run is not a result "
+                            "(its forced restart file was removed); rerun the job")
     check_log(text, where)
     if rc != 0:
         tail = "\n".join(text.strip().splitlines()[-15:])

@@ -25,6 +25,7 @@ import fcntl
 import os
 import socket
 import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -118,10 +119,24 @@ def check_results_root(cfg: dict) -> None:
     if not probe.is_dir():
         raise ConfigError(f"invalid setting results_root: {cfg['results_root']} lies under {probe}, a file "
                           "(allowed: a folder, or a path where one can be made)")
-    if not os.access(probe, os.W_OK | os.X_OK):
+    if not _writable(probe):
         what = "is read-only" if probe == root else f"cannot be made: {probe} is read-only"
         raise ConfigError(f"invalid setting results_root: {cfg['results_root']} {what} "
                           "(allowed: a folder this user can write)")
+
+
+def _writable(folder: Path) -> bool:
+    """Can this process make a file in ``folder``? Tried, not asked (os.access says yes to
+    root on a read-only mount)."""
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return False
+    try:
+        fd, name = tempfile.mkstemp(prefix=".burrow-write-probe-", dir=folder)
+    except OSError:
+        return False
+    os.close(fd)
+    os.unlink(name)
+    return True
 
 
 def _measured_file(path: str, base: Path) -> Path:

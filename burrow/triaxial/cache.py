@@ -7,6 +7,7 @@ import hashlib
 import json
 import os
 import shutil
+import socket
 import tempfile
 from pathlib import Path
 from typing import Callable
@@ -45,8 +46,9 @@ def run_key(params: dict, sigma3_kPa: float, preset: dict, seed: int, binary: Pa
     blob = {
         "params": params,
         "sigma3_kPa": float(f"{float(sigma3_kPa):.10g}"),
-        "preset": {k: v for k, v in preset.items() if k not in ("name", "seeds", "optimiser_evaluations",
-                                                                  "optimiser_batch")},
+        # the calibration's design sizes do not change a run (a larger design reuses every run)
+        "preset": {k: v for k, v in preset.items() if k not in ("name", "seeds", "design_points", "noise_seeds",
+                                                                  "optimiser_evaluations", "optimiser_batch")},
         "seed": int(seed),
         "density": cfg["contact"]["density_kg_m3"],
         "timestep_fraction": cfg["contact"]["timestep_fraction"],
@@ -58,6 +60,43 @@ def run_key(params: dict, sigma3_kPa: float, preset: dict, seed: int, binary: Pa
     return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()[:20]
 
 
+#: the file in a run's hidden work folder that names its process (host:pid)
+OWNER = ".owner"
+
+
+def _owner() -> str:
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def clean_stale(root: Path) -> list[Path]:
+    """Remove the hidden work folders (``.<key>-XXXX``) of runs whose process is gone (a
+    killed job: SIGKILL or SIGTERM runs no cleanup), on this host. Returns those removed."""
+    host = socket.gethostname()
+    gone = []
+    for d in Path(root).glob(".*-*"):
+        if not d.is_dir() or d.name.startswith(".failed-"):
+            continue
+        try:
+            who, _, pid = (d / OWNER).read_text().strip().rpartition(":")
+            stale = who == host and not _alive(int(pid))
+        except (OSError, ValueError):
+            stale = False  # no owner yet (being made) or a foreign one: leave it
+        if stale:
+            shutil.rmtree(d, ignore_errors=True)
+            gone.append(d)
+    return gone
+
+
 def fill(root: Path, key: str, run_into: Callable[[Path], object]) -> Path:
     """The cached run folder ``root/key``, made by ``run_into(tmp)`` unless it holds a curve.
 
@@ -66,9 +105,12 @@ def fill(root: Path, key: str, run_into: Callable[[Path], object]) -> Path:
     if (final / "curve.csv").exists():
         return final
     root.mkdir(parents=True, exist_ok=True)
+    clean_stale(root)
     tmp = Path(tempfile.mkdtemp(prefix=f".{key}-", dir=root))
+    (tmp / OWNER).write_text(_owner())
     try:
         run_into(tmp)
+        (tmp / OWNER).unlink(missing_ok=True)
         try:
             os.rename(tmp, final)
         except OSError:
