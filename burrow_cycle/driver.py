@@ -40,7 +40,7 @@ from burrow import inertial
 from burrow import liggghts
 from burrow.config import ConfigError
 
-from study_runs import forces as F
+from burrow_cycle.forces import anchor_slip, phase_rows, raw_forces, write_forces
 from study_runs import geometry as G
 from study_runs import resume, stages
 
@@ -48,13 +48,6 @@ DECK = REPO / "liggghts_inputs" / "in.cycle.liggghts"
 PHASES = ("shell_opens", "foot_probes", "foot_dilates", "shell_closes", "shell_pulled", "foot_contracts")
 # the anchor of each phase whose slip is recorded: the held body that carries the other's push
 ANCHOR = {"foot_probes": "shell", "shell_pulled": "foot"}
-STEM = 2                      # mesh index of the foot's stem in the deck's wall/gran list
-CSV_COLUMNS = ["time_s", "step", "cycle", "phase", "shell_z_m", "foot_z_m", "shell_dr_m", "foot_dr_m",
-               "shell_vz_m_s", "foot_vz_m_s", "shell_vr_m_s", "foot_vr_m_s",
-               "shell_force_N", "foot_force_N", "stem_force_N",
-               "shell_radial_force_N", "foot_radial_force_N", "shell_power_W", "foot_power_W",
-               "shell_contacts", "foot_contacts"]
-
 
 def amplitudes(cyc: dict) -> dict:
     """The six amplitudes with the null defaults filled in."""
@@ -336,95 +329,6 @@ def run_phase(cfg: dict, pl: Plan, p: Phase, previous: Path, *, ranks: int = 1,
     return None if stop_at_s is not None else d
 
 
-def _body_sums(c: np.ndarray) -> dict:
-    """Forces of one contact snapshot: vertical force ON each mesh (z up) and the
-    radial push of each dilating surface on the soil (sum of the particle forces
-    along the outward radial direction at the contact point)."""
-    out = {}
-    for name, mesh in (("shell", F.SHELL), ("foot", F.FOOT), ("stem", STEM)):
-        m = c[c[:, 6] == mesh] if c.size else np.zeros((0, 15))
-        out[f"{name}_fz"] = float(-m[:, 11].sum()) if m.size else 0.0
-        if m.size:
-            rxy = np.hypot(m[:, 0], m[:, 1])
-            er = np.where(rxy[:, None] > 1e-12, m[:, 0:2] / np.maximum(rxy, 1e-12)[:, None], 0.0)
-            out[f"{name}_fr"] = float(np.einsum("ij,ij->i", m[:, 9:11], er).sum())
-        else:
-            out[f"{name}_fr"] = 0.0
-        out[f"{name}_n"] = int(m.shape[0])
-    return out
-
-
-def _raw(d: Path) -> np.ndarray:
-    state = json.loads((d / "attempts.json").read_text())
-    return F.merge_parts([(a["start_step"], F.read_raw(d / f"forces_raw.{a['part']}.txt"))
-                          for a in state["attempts"]])
-
-
-def phase_rows(d: Path, p: Phase, dt: float, dr0: tuple[float, float], z0: tuple[float, float]) -> list[dict]:
-    """The forces.csv rows of one finished phase (from its raw and contact outputs).
-
-    Positions: z0 = (shell, foot) = (tip z at the cycle's start, minus the
-    engine's reference-point z of each mesh there): the engine's reference
-    point (fix mesh/surface/stress, carried by the movers and the restarts)
-    plus z0 is the height of each body's tip as assembled (the foot's tip; for
-    the shell, where the tip is when the foot is home)."""
-    state = json.loads((d / "attempts.json").read_text())
-    raw = _raw(d)
-    walls = F.merge_dumps([(a["start_step"], F.read_local_dump(d / f"wall_contacts.{a['part']}.dump"))
-                           for a in state["attempts"]])
-    rows = []
-    for r in raw:
-        s = int(r[0])
-        if s < p.step_start or s > p.step_end:
-            continue
-        c = walls.get(s)
-        if c is None:
-            raise liggghts.LiggghtsError(f"{d}: no contact snapshot at step {s}")
-        b = _body_sums(c)
-        tau = (s - p.step_start) * dt
-        shell_dr = dr0[0] + p.vr_shell * tau
-        foot_dr = dr0[1] + p.vr_foot * tau
-        foot_fz = b["foot_fz"] + b["stem_fz"]
-        rows.append({
-            "time_s": s * dt, "step": s, "cycle": p.cycle, "phase": p.name,
-            "shell_z_m": z0[0] + r[8], "foot_z_m": z0[1] + r[9], "shell_dr_m": shell_dr, "foot_dr_m": foot_dr,
-            "shell_vz_m_s": p.vz_shell, "foot_vz_m_s": p.vz_foot, "shell_vr_m_s": p.vr_shell,
-            "foot_vr_m_s": p.vr_foot,
-            "shell_force_N": b["shell_fz"], "foot_force_N": foot_fz, "stem_force_N": b["stem_fz"],
-            "shell_radial_force_N": b["shell_fr"], "foot_radial_force_N": b["foot_fr"],
-            # actuator power: it pushes against the soil's force on the body, F.v
-            "shell_power_W": -b["shell_fz"] * p.vz_shell + b["shell_fr"] * p.vr_shell,
-            "foot_power_W": -foot_fz * p.vz_foot + b["foot_fr"] * p.vr_foot,
-            "shell_contacts": b["shell_n"], "foot_contacts": b["foot_n"] + b["stem_n"],
-        })
-    if not rows or rows[-1]["step"] != p.step_end or rows[0]["step"] != p.step_start:
-        raise liggghts.LiggghtsError(f"{d}: the force output does not span steps {p.step_start}-{p.step_end}")
-    return rows
-
-
-def _particles_end(d: Path) -> dict[int, np.ndarray]:
-    """id -> (x, y, z, dx, dy, dz since the phase began) from particles_end.dump."""
-    lines = (d / "particles_end.dump").read_text().splitlines()
-    i = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
-    a = np.array([ln.split() for ln in lines[i + 1:] if ln.strip()], dtype=float)
-    return {int(row[0]): row[[2, 3, 4, 12, 13, 14]] for row in a}
-
-
-def anchor_slip(d: Path, p: Phase, anchor: str) -> dict:
-    """How much the grains touching the held anchor at the phase's start moved
-    along it (vertically) during the phase, relative to the anchor (which does
-    not move): mean and largest. Positive = the grains moved up past the anchor."""
-    walls = F.read_local_dump(d / "wall_contacts.0.dump")
-    first = walls.get(p.step_start, np.zeros((0, 15)))
-    meshes = (F.SHELL,) if anchor == "shell" else (F.FOOT, STEM)
-    ids = sorted({int(x) for x in first[np.isin(first[:, 6], meshes), 8]}) if first.size else []
-    end = _particles_end(d)
-    dz = np.array([end[i][5] for i in ids if i in end])
-    return {"anchor": anchor, "grains": int(dz.size),
-            "slip_mean_m": float(dz.mean()) if dz.size else float("nan"),
-            "slip_max_m": float(np.abs(dz).max()) if dz.size else float("nan")}
-
-
 def run(cfg: dict, case: str, *, ranks: int = 1, log: str | Path | None = None,
         stop_after: int | None = None, **plan_kw) -> Path | None:
     """Run (or resume) the whole cycle of one case; return forces.csv.
@@ -452,7 +356,7 @@ def run(cfg: dict, case: str, *, ranks: int = 1, log: str | Path | None = None,
         with open(log, "a") as f:
             f.write(f"[cycle {time.strftime('%H:%M:%S')}] {p.label} done (steps {p.step_start}-{p.step_end})\n")
         if k == 0:
-            first = _raw(d)[0]
+            first = raw_forces(d)[0]
             z0 = (pl.meta["tip_z0_m"] - first[8], pl.meta["tip_z0_m"] - first[9])
         prow = phase_rows(d, p, float(pl.base["dt"]), dr, z0)
         rows += prow
@@ -477,21 +381,5 @@ def run(cfg: dict, case: str, *, ranks: int = 1, log: str | Path | None = None,
                                   "the bodies' outward push on the soil; power = actuator F.v")
     liggghts.atomic_write_text(pl.rundir / "stage_report.json", json.dumps(report, indent=1, default=str))
     out = pl.rundir / "forces.csv"
-    lines = [",".join(CSV_COLUMNS)]
-    for r in rows:
-        lines.append(",".join(str(r[c]) if c in ("step", "cycle", "phase", "shell_contacts", "foot_contacts")
-                              else f"{r[c]:.10g}" for c in CSV_COLUMNS))
-    liggghts.atomic_write_text(out, "\n".join(lines) + "\n")
-    return out
-
-
-def read_forces(path: str | Path) -> dict[str, np.ndarray]:
-    """cycle forces.csv as {column: array} (phase as strings)."""
-    lines = Path(path).read_text().strip().splitlines()
-    cols = lines[0].split(",")
-    vals = [ln.split(",") for ln in lines[1:]]
-    out = {}
-    for i, c in enumerate(cols):
-        col = [v[i] for v in vals]
-        out[c] = np.array(col) if c == "phase" else np.array(col, dtype=float)
+    write_forces(out, rows)
     return out

@@ -32,6 +32,7 @@ from burrow import config as burrow_config
 from burrow.config import ConfigError
 from postprocess import cycle as pcycle
 from burrow_cycle import driver as cycle
+from burrow_cycle.forces import read_forces
 from conftest import snakemake
 from study_runs import geometry as G
 
@@ -75,7 +76,7 @@ def run(burial, tmp_path_factory):
     rows = pcycle.write_summary(out, rundir / "stage_report.json", rundir / "cycle_summary.csv",
                                 burial / CASE / "penetration" / "forces.csv")
     pcycle.figure(out, rundir / "cycle.png", title=CASE)
-    return {"cfg": cfg, "dir": rundir, "forces": cycle.read_forces(out), "report": report, "summary": rows,
+    return {"cfg": cfg, "dir": rundir, "forces": read_forces(out), "report": report, "summary": rows,
             "results": burial}
 
 
