@@ -42,7 +42,7 @@ CLI_OVERRIDES = CLI.overrides
 try:
     # command-line --config values (and set="a.b=1 ...") win over the scale preset (burrow/config.py)
     CFG = burrow_config.resolve(config, CLI_OVERRIDES, checks=stage_checks.ALL)
-    burrow_preflight.check_ranks(CFG, workflow.cores)
+    burrow_preflight.check_ranks(CFG, workflow.cores, local=CLI.local)
     burrow_preflight.check_results_root(CFG)
     # measured files: read as the jobs read them, keyed by their content (folder names)
     MEASURED = burrow_preflight.measured_inputs(

@@ -61,6 +61,8 @@ class CommandLine:
     cores: int | None = None
     runs_jobs: bool = True
     nolock: bool = False
+    #: the jobs run on this machine (no cluster executor, from --executor or a --profile)
+    local: bool = True
 
 
 def command_line(workflow_config: dict, cores: int | None, argv: list[str] | None = None) -> CommandLine:
@@ -77,6 +79,17 @@ def command_line(workflow_config: dict, cores: int | None, argv: list[str] | Non
     out.targets = list(args.targets or [])
     out.runs_jobs = not any(getattr(args, f, False) for f in _NO_JOB_FLAGS)
     out.nolock = bool(getattr(args, "nolock", False))
+    executor = getattr(args, "executor", None)
+    profiles = getattr(args, "profile", None) or []
+    for profile in [profiles] if isinstance(profiles, str) else profiles:
+        if executor is None:
+            try:
+                import yaml
+
+                executor = (yaml.safe_load((Path(profile) / "config.yaml").read_text()) or {}).get("executor")
+            except (OSError, AttributeError, ValueError, TypeError):
+                executor = None
+    out.local = executor in (None, "local", "dryrun", "touch")
     given = [a for a in argv[1:] if a in ("--config", "-C") or a.startswith("--config=")]
     if len(given) > 1:
         raise ConfigError("invalid setting --config: given twice; Snakemake keeps only the last "
@@ -87,9 +100,12 @@ def command_line(workflow_config: dict, cores: int | None, argv: list[str] | Non
     return out
 
 
-def check_ranks(cfg: dict, cores: int | None) -> None:
+def check_ranks(cfg: dict, cores: int | None, local: bool = True) -> None:
     """``engine.mpi_ranks`` within the cores given to Snakemake and those of the machine
-    (a job would refuse it only after Snakemake deleted its outputs)."""
+    (a job would refuse it only after Snakemake deleted its outputs). ``local`` False (a
+    cluster executor): each job gets an allocation of its own, nothing to check here."""
+    if not local:
+        return
     ranks = int(cfg["engine"]["mpi_ranks"])
     if cores is not None and ranks > int(cores):
         raise ConfigError(
