@@ -75,7 +75,10 @@ def command_line(workflow_config: dict, cores: int | None, argv: list[str] | Non
         return out  # Snakemake run from Python (its API): no command line to read
     from snakemake.cli import get_argument_parser
 
-    args, _ = get_argument_parser().parse_known_args(argv[1:])
+    try:
+        args, _ = get_argument_parser().parse_known_args(argv[1:])
+    except SystemExit:  # Snakemake has parsed this line already; a parser of another version may not
+        return out
     out.targets = list(args.targets or [])
     out.runs_jobs = not any(getattr(args, f, False) for f in _NO_JOB_FLAGS)
     out.nolock = bool(getattr(args, "nolock", False))
