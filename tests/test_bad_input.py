@@ -352,6 +352,33 @@ def test_a_second_snakemake_on_a_locked_results_root_is_refused(tmp_path):
     assert not (tmp_path / "quick").exists()
 
 
+def test_a_running_snakemake_holds_its_results_roots_lock(tmp_path):
+    """A real run (the meshes, seconds) holds the lock; a second Snakemake on the same root, as
+    from another clone, is refused at load; the first finishes; the lock is free after it."""
+    import time
+
+    env = {k: v for k, v in os.environ.items() if k != preflight.LOCK_ENV}
+    first = subprocess.Popen([SNAKEMAKE, "--cores", "1", "meshes", "--config", f"results_root={tmp_path}"], cwd=REPO,
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    lock = tmp_path / preflight.LOCK_NAME
+    try:
+        for _ in range(600):
+            if lock.exists() and lock.read_text().strip() or first.poll() is not None:
+                break
+            time.sleep(0.1)
+        assert first.poll() is None, "the meshes finished before the second Snakemake started"
+        _one_line(snakemake(tmp_path, "meshes", cores=1), f"is in use by the Snakemake of pid {first.pid}")
+        out, _ = first.communicate(timeout=600)
+        assert first.returncode == 0, out[-3000:]
+    finally:
+        if first.poll() is None:
+            first.kill()
+            first.wait()
+    assert (tmp_path / "quick" / "meshes" / "mesh_report.csv").exists()
+    p = snakemake(tmp_path, "meshes", cores=1)
+    assert p.returncode == 0 and "Nothing to be done" in p.stdout + p.stderr, (p.stdout + p.stderr)[-2000:]
+
+
 def test_the_lock_is_held_while_snakemake_runs_and_freed_after(tmp_path):
     env = {**os.environ}
     env.pop(preflight.LOCK_ENV, None)
