@@ -26,16 +26,20 @@ def calibration_fit(output, params, wildcards, threads, **_):
     res = cal_fit.fit_reading(wildcards.reading, cfg, wildcards.cal_preset, workers=_workers(threads, cfg),
                               cache_root=params.cache)
     atomic_write_text(output[0], json.dumps(res, indent=1, default=float))
-    print(f"{wildcards.reading}: best misfit {res['best']['misfit']:.4f} at {res['best']['params']} "
-          f"(Table 1 {res['table1_evaluation']['misfit']:.4f}), {len(res['evaluations'])} evaluations, "
-          f"{res['wall_time_s']:.0f} s")
+    p = res["posterior"]
+    print(f"{wildcards.reading}: most probable {p['most_probable']}, 90 % {p['credible_90']}, log evidence "
+          f"{p['log_evidence']:.2f}; {len(res['evaluations'])} DEM points, {res['wall_time_s']:.0f} s")
 
 
 def calibration_report(input, output, params, **_):
     cfg = params.cfg
     cal_triaxial.set_cfg(cfg)
-    doc = cal_report.write(input.fits, cfg, output.json, output.png, cache_root=params.cache)
-    print(f"kept {doc['kept_reading']}: misfit {doc['misfit']:.4f} (Table 1 {doc['table1_misfit']:.4f})")
+    doc = cal_report.write(input.fits, cfg, output.json, output.png, output.corner, output.predictive,
+                           cache_root=params.cache)
+    p = doc["posterior"]
+    print(f"kept {doc['kept_reading']} (p = {p['reading_probability'][doc['kept_reading']]:.3f}): most probable "
+          f"{p['most_probable']}, 90 % {p['credible_90']}; misfit {doc['misfit']:.4f} "
+          f"(Table 1 {doc['table1_misfit']:.4f})")
 
 
 def triaxial_run(input, output, params, **_):

@@ -95,13 +95,13 @@ calibration:
     quick:
       particles: 400
       inertial_number: 5.0e-3
-      optimiser_evaluations: 6   # Table 1 + 3 Latin-hypercube points, then one round of 2
-      optimiser_batch: 2
+      design_points: 8           # + Table 1 at 4 packings (seed 1 + noise_seeds): 12 runs per stress and reading
+      noise_seeds: [2, 3, 4]
     paper:
       particles: 8498            # paper: 8,498 particles, 6 x 3 x 3 mm
       inertial_number: 1.0e-3
-      optimiser_evaluations: 30
-      optimiser_batch: 2
+      design_points: 24
+      noise_seeds: [2, 3, 4, 5, 6]
 
 # Missing-effect workflow (config/schema/discrepancy.yaml):
 #   snakemake --cores 2 discrepancy --config measured=PATH   (tidy CSV; leap = LEAP-2015 TC tests)

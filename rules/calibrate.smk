@@ -4,9 +4,11 @@
 #   snakemake --cores 2 calibrate              # calibration.preset (quick by default)
 #   snakemake --cores 2 calibrate --config calibration='{preset: paper}'
 #
-# One fit per reading of the paper's stiffness ratio is its own job; inside it, the runs
-# of each optimiser round go in parallel (threads = cores); every triaxial run is cached by its parameters in
-# {results_root}/calibration/cache/ (shared by the fits and the report). Every triaxial run
+# One posterior per reading of the paper's stiffness ratio is its own job (calibration/fit.py:
+# a Latin-hypercube design + Table 1 at repeated packings for the noise, a scikit-learn GP
+# surrogate, emcee); inside it, the design's runs go in parallel (threads = cores); every
+# triaxial run is cached by its parameters in {results_root}/calibration/cache/ (shared by
+# the fits and the report), so an interrupted calibration resumes where it stopped. Every triaxial run
 # uses engine.mpi_ranks ranks, so a fit runs threads // mpi_ranks of them at a time.
 # `triaxial_run` runs one test from a params.json, for workflows that want Snakemake to
 # schedule single runs: {results_root}/calibration/runs/{key}/params.json ->
@@ -35,6 +37,8 @@ rule calibrate:
     input:
         f"{CAL_OUT}/{CAL_PRESET}/calibration.json",
         f"{CAL_OUT}/{CAL_PRESET}/calibration.png",
+        f"{CAL_OUT}/{CAL_PRESET}/corner.png",
+        f"{CAL_OUT}/{CAL_PRESET}/predictive.png",
 
 
 rule calibration_fit:
@@ -51,7 +55,7 @@ rule calibration_fit:
         cache=CAL_CACHE,
     log:
         f"{CAL_OUT}/{{cal_preset}}/logs/fit_{{reading}}.log",
-    # the triaxial runs of one optimiser round go in parallel inside the job (a process
+    # the design's triaxial runs go in parallel inside the job (a process
     # pool of `threads` workers); with few cores the readings then run one after the other
     threads: workflow.cores
     script:
@@ -66,6 +70,8 @@ rule calibration_report:
     output:
         json=f"{CAL_OUT}/{{cal_preset}}/calibration.json",
         png=f"{CAL_OUT}/{{cal_preset}}/calibration.png",
+        corner=f"{CAL_OUT}/{{cal_preset}}/corner.png",
+        predictive=f"{CAL_OUT}/{{cal_preset}}/predictive.png",
     params:
         cfg=CFG,
         cache=CAL_CACHE,

@@ -1,7 +1,10 @@
-"""Calibration: measured-data reading, the misfit, the optimiser, and a synthetic recovery.
+"""Calibration: measured-data reading, the misfit, the posterior (features, surrogate,
+likelihood, coverage on an analytic stand-in) and the coverage of the DEM posterior on
+synthetic cases.
 
-Durations (2 shared cores): everything but the last test takes < 5 s; the
-synthetic recovery runs 7 quick triaxial tests to 10 % strain (about 1-1.5 min).
+Durations (2 shared cores): the engine-free tests take seconds to about a minute (the
+stand-in coverage samples 8 posteriors); the DEM coverage runs 28 quick triaxial tests
+to 3 % strain.
 """
 from __future__ import annotations
 
@@ -17,7 +20,7 @@ from burrow import measured as burrow_measured
 from burrow import triaxial
 from calibration import fit as cfit
 from calibration import misfit as mf
-from calibration import optimise
+from calibration import posterior
 
 ENGINE = REPO / "results" / "engine" / "liggghts"
 META = DATA / "ottawa_f65_leap2015" / "tests_meta.csv"
@@ -103,56 +106,144 @@ def test_misfit_compares_only_the_common_strain_range():
     assert mf.misfit(short, meas) == 0.0
 
 
-# --------------------------------------------------------------- optimiser
-def test_optimiser_finds_the_minimum_of_a_noisy_bowl():
-    """2-D bowl with 1 % noise, 20 evaluations in batches of 4: within 0.1 of (0.3, -0.5)."""
-    rng = np.random.default_rng(3)
-
-    def f(points):
-        return [float((x[0] - 0.3) ** 2 + 2 * (x[1] + 0.5) ** 2 + 0.01 * rng.normal()) for x in points]
-
-    res = optimise.minimise(f, [(-1, 1), (-1, 1)], n_evals=20, batch=4, seed=1)
-    assert len(res.ys) == 20
-    assert abs(res.x_best[0] - 0.3) < 0.1 and abs(res.x_best[1] + 0.5) < 0.1
-
-
-def test_optimiser_uses_start_points_first():
-    seen = []
-
-    def f(points):
-        seen.extend(points)
-        return [float(np.sum(np.asarray(p) ** 2)) for p in points]
-
-    optimise.minimise(f, [(-1, 1)], n_evals=5, batch=2, start=[[0.7]])
-    assert seen[0][0] == pytest.approx(0.7)
+# ------------------------------------------------------------ the posterior
+def _standin_curve(theta, seed, s3, top=0.10):
+    """An analytic stand-in of a triaxial curve with packing noise: stiffness from log10 E*,
+    peak from friction and rolling resistance, dilatancy from rolling resistance and friction;
+    a packing (seed) scales stiffness, strength and dilatancy together along the curve."""
+    le, phi, mur = theta
+    rng = np.random.default_rng([int(seed), int(s3)])
+    ea = np.linspace(0, top, 41)
+    k = 10 ** (le - 8.3) * 120 * (s3 / 100) ** -0.3 * (1 + 0.15 * rng.normal())
+    peak = np.tan(np.radians(phi)) * (1.6 + 1.2 * mur) * (1 + 0.06 * rng.normal())
+    r = peak * (1 - np.exp(-k * ea)) * (1 + 0.02 * rng.normal(size=ea.size))
+    dil = 0.3 + 0.5 * mur + 0.01 * (phi - 27) + 0.05 * rng.normal()
+    ev = 0.002 * (1 - np.exp(-ea / 0.005)) - 0.3 * dil * np.maximum(ea - 0.01, 0) + 3e-4 * rng.normal(size=ea.size)
+    return pd.DataFrame({"axial_strain": ea, "deviator_kPa": r * s3, "volumetric_strain": ev})
 
 
-# ------------------------------------------------ synthetic target recovery
+def test_features_are_window_means_of_the_curve():
+    ea = np.linspace(0, 0.2, 81)
+    c = pd.DataFrame({"axial_strain": ea, "deviator_kPa": 200 * ea, "volumetric_strain": -ea})
+    edges = posterior.windows(0.1)
+    assert edges[0] == 0 and edges[-1] == pytest.approx(0.1) and np.all(np.diff(edges) > 0)
+    f = posterior.features(c, 100.0, edges)
+    mid = 0.5 * (edges[:-1] + edges[1:])
+    n = len(mid)
+    assert f[:n] == pytest.approx(2 * mid, rel=1e-9)       # q/sigma3 = 2 eps_a: its window mean
+    assert f[n:] == pytest.approx(-mid, rel=1e-9)
+    with pytest.raises(ValueError, match="covers axial strain"):
+        posterior.features(c[c["axial_strain"] <= 0.05], 100.0, edges)
+
+
+def test_surrogate_nugget_is_the_measured_packing_noise():
+    """The GP nugget of each component is the packings' variance in it, not a fitted value."""
+    s3s, edges = (100.0, 300.0), posterior.windows(0.10)
+    model = lambda th, s: posterior.feature_vector({s3: _standin_curve(th, s, s3) for s3 in s3s}, edges)  # noqa: E731
+    lo, hi = np.array([7.5, 15, 0.0]), np.array([9.0, 40, 1.0])
+    x = cfit.design(list(zip(lo, hi)), 10, seed=1)
+    y = np.array([model(t, 100 + i) for i, t in enumerate(x)])
+    noise = np.array([model((lo + hi) / 2, s) for s in (1, 2, 3, 4, 5)])
+    sur = posterior.Surrogate((x - lo) / (hi - lo), y, noise, len(edges) - 1)
+    assert 1 <= sur.k <= 6
+    u = np.random.default_rng(0).random((7, 3))
+    mu, var = sur.predict(u)
+    for j, gp in enumerate(sur.gps):
+        assert gp.alpha == pytest.approx(sur.noise_cov[j, j])
+        # the written-out prediction is sklearn's own
+        m, sd = gp.predict(u, return_std=True)
+        assert mu[:, j] == pytest.approx(m + gp.offset_, abs=1e-10)
+        assert var[:, j] == pytest.approx(sd ** 2, abs=1e-10)
+    # twice the packing spread: twice the noise sd of every feature (the whitening's scale)
+    sur2 = posterior.Surrogate((x - lo) / (hi - lo), y, noise.mean(0) + 2 * (noise - noise.mean(0)), len(edges) - 1)
+    assert sur2.sd / sur.sd == pytest.approx(2.0, rel=1e-9)
+    # fewer than 3 packings: refused
+    with pytest.raises(ValueError, match="at least 3 packings"):
+        posterior.Surrogate((x - lo) / (hi - lo), y, noise[:2], len(edges) - 1)
+
+
+def test_posterior_covers_the_truth_of_an_analytic_stand_in():
+    """Coverage of the 90 % intervals on the stand-in (engine-free): 8 synthetic cases, each a
+    known parameter set and a packing seed no fit saw; one design shared. A point estimate
+    (zero width) holds the truth in none; the intervals must hold all three parameters in
+    at least 6 of 8 cases, and no parameter may have an interval as wide as its whole box."""
+    s3s, edges = (100.0, 300.0), posterior.windows(0.10)
+    block = len(edges) - 1
+    model = lambda th, s: posterior.feature_vector({s3: _standin_curve(th, s, s3) for s3 in s3s}, edges)  # noqa: E731
+    names = ["log10_effective_modulus_Pa", "friction_deg", "rolling_friction"]
+    lo, hi = np.array([7.5, 15, 0.0]), np.array([9.0, 40, 1.0])
+    x = cfit.design(list(zip(lo, hi)), 12, seed=3)
+    centre = (lo + hi) / 2
+    y = np.array([model(t, 101 + i) for i, t in enumerate(x)])
+    noise = np.array([model(centre, s) for s in (1, 2, 3, 4, 5)])
+    sur = posterior.Surrogate(np.vstack([(x - lo) / (hi - lo), np.repeat([(centre - lo) / (hi - lo)], 5, 0)]),
+                              np.vstack([y, noise]), noise, block)
+    rng = np.random.default_rng(7)
+    held, widths = 0, []
+    for c in range(8):
+        truth = lo + (0.15 + 0.7 * rng.random(3)) * (hi - lo)
+        post = posterior.sample(sur, model(truth, 5000 + c), names, lo, hi, steps=1500, burn=500, seed=c)
+        ci = np.array([post.summary()["credible_90"][n] for n in names])
+        held += bool(np.all((ci[:, 0] <= truth) & (truth <= ci[:, 1])))
+        widths.append(ci[:, 1] - ci[:, 0])
+    print(f"stand-in coverage: {held} of 8; mean 90 % widths {np.mean(widths, axis=0)}")
+    assert held >= 6
+    assert np.all(np.mean(widths, axis=0) < 0.9 * (hi - lo))
+
+
+def test_log_student_t_is_a_normalised_density():
+    """The likelihood's density integrates to 1 (1-D, numerically) and tends to the normal for large nu."""
+    from scipy.stats import norm
+
+    r = np.linspace(-60, 60, 200001)[:, None]
+    cov = np.full((len(r), 1, 1), 2.0)
+    dens = np.exp(posterior.log_student_t(r, cov, 3.0))
+    assert np.trapezoid(dens, r[:, 0]) == pytest.approx(1.0, abs=2e-3)
+    big = posterior.log_student_t(np.array([[0.7]]), np.array([[[2.0]]]), 1e7)[0]
+    assert big == pytest.approx(norm.logpdf(0.7, scale=np.sqrt(2.0)), abs=1e-5)
+
+
+def test_readings_weighed_by_their_evidence_and_table1_inside():
+    from calibration import report as crep
+
+    fits = [{"reading": "a", "posterior": {"log_evidence": 0.0}}, {"reading": "b", "posterior": {"log_evidence": -np.log(3)}}]
+    p = crep.reading_probabilities(fits)
+    assert p["a"] == pytest.approx(0.75) and p["b"] == pytest.approx(0.25)
+    inside = crep.table1_inside({"credible_90": {"friction_deg": [20, 30], "rolling_friction": [0.1, 0.5]}},
+                                {"friction_deg": 27.0, "rolling_friction": 0.7})
+    assert inside["friction_deg"]["inside_90"] and not inside["rolling_friction"]["inside_90"]
+
+
+# ------------------------------------------------ synthetic coverage, DEM
+COVERAGE_S3 = (100.0, 300.0)
+COVERAGE_TRUTH = (18.0, 22.0, 26.0, 30.0, 33.0)   # friction (deg) of the 5 synthetic cases
+COVERAGE_SEEDS = (901, 902, 903, 904, 905)         # their packings: no fit sees them
+
+
 @pytest.mark.engine
+@pytest.mark.slow
 @pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
-def test_recovers_known_friction_from_a_synthetic_target(tmp_path):
-    """Target = the model's own curve at friction 21 deg (quick preset, 100 kPa, 10 % strain).
-
-    Fitting the friction alone in [12, 35] deg with 6 evaluations (Table 1's 27
-    deg first, then a design point and two rounds of 2) must come back within
-    2.5 deg. Why that tolerance: the packing is the same for every friction
-    (the growth is frictionless), so the misfit is exactly 0 at 21 deg, but a
-    400-particle curve is noisy enough that neighbouring frictions within a
-    couple of degrees fit almost as well.
-    """
-    preset = {"base": "quick", "final_axial_strain": 0.10}
-    truth = 21.0
-    target = triaxial.simulate({"friction_deg": truth}, 100.0, preset=preset, cache_root=tmp_path)
-    target = target.assign(test="synthetic")
-    res = cfit.fit({"friction_deg": [12, 35]}, {}, {100.0: target}, preset, n_evals=6, batch=2,
-                   start=[{"friction_deg": 27.0}], workers=2, cache_root=tmp_path)
-    got = res["best"]["params"]["friction_deg"]
-    tried = [(round(e["params"]["friction_deg"], 2), round(e["misfit"], 4)) for e in res["evaluations"]]
-    print(f"synthetic recovery: truth {truth}, fitted {got:.2f} deg; (friction, misfit) tried: {tried}")
-    assert len(res["evaluations"]) == 6
-    assert abs(got - truth) <= 2.5, f"fitted {got:.2f} deg, truth {truth} deg; tried {tried}"
-    assert res["best"]["misfit"] < res["evaluations"][0]["misfit"]  # better than the start (27 deg)
-    assert math.isfinite(res["best"]["misfit"])
+def test_dem_posterior_covers_the_truth_of_synthetic_cases(tmp_path):
+    """The project's model (quick preset, 400 grains, to 3 % axial strain, 100 and 300 kPa)
+    at 5 known frictions, each at a packing seed no fit saw, is the "measured" data. One
+    design (5 Latin-hypercube frictions in [15, 35] deg, seeds 101-105) and the noise (4
+    packings at 25 deg) are shared by the 5 cases. The 90 % interval must hold the truth
+    in at least 4 of the 5 (a point estimate holds it in none)."""
+    preset = {"base": "quick", "final_axial_strain": 0.03}
+    truths = triaxial.simulate_many([({"friction_deg": f}, s3, s) for f, s in zip(COVERAGE_TRUTH, COVERAGE_SEEDS)
+                                     for s3 in COVERAGE_S3], max_workers=2, preset=preset, cache_root=tmp_path)
+    held, report = 0, []
+    for i, f in enumerate(COVERAGE_TRUTH):
+        target = {s3: truths[2 * i + j].assign(test=f"synthetic_{f:g}") for j, s3 in enumerate(COVERAGE_S3)}
+        res = cfit.calibrate({"friction_deg": [15, 35]}, {}, target, preset, n_design=5,
+                             noise_point={"friction_deg": 25.0}, noise_seeds=[1, 2, 3, 4], workers=2,
+                             cache_root=tmp_path, sampler={"steps": 1500, "burn": 500})
+        lo, hi = res["posterior"]["credible_90"]["friction_deg"]
+        held += lo <= f <= hi
+        report.append((f, round(lo, 2), round(hi, 2), round(res["posterior"]["most_probable"]["friction_deg"], 2)))
+    print(f"DEM coverage: {held} of 5; (truth, 90 % low, high, most probable): {report}")
+    assert held >= 4, report
+    assert all(h - lo < 20.0 for _, lo, h, _ in report), report   # narrower than the box (20 deg)
 
 
 def test_peak_friction_angle_and_dilatancy_of_an_analytic_curve():

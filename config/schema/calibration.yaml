@@ -173,19 +173,26 @@ definitions:
         items: {type: integer, minimum: 0}
         minItems: 1
         default: [1]
-        description: Packing seeds; the calibration misfit is averaged over the curves of these seeds.
-      optimiser_evaluations:
+        description: >-
+          Packing seeds of the report's DEM curves at the most probable point (calibration.png, per_test;
+          averaged over these seeds).
+      design_points:
         type: integer
-        minimum: 1
+        minimum: 2
         maximum: 10000
-        default: 12
-        description: Objective evaluations per stiffness-ratio reading (each = one run per confining pressure and seed).
-      optimiser_batch:
-        type: integer
-        minimum: 1
-        maximum: 256
-        default: 4
-        description: Evaluations proposed per optimiser round, run in parallel (the first round is a Latin-hypercube design).
+        default: 8
+        description: >-
+          Latin-hypercube design points of the posterior's surrogate per stiffness-ratio reading (each = one
+          run per confining pressure, at its own packing seed 101, 102, ...).
+      noise_seeds:
+        type: array
+        items: {type: integer, minimum: 2, maximum: 100}
+        minItems: 2
+        uniqueItems: true
+        default: [2, 3, 4]
+        description: >-
+          Packing seeds at which the paper's Table 1 point runs besides seed 1: the DEM's own packing
+          noise, measured from these 1 + len(noise_seeds) packings (calibration/posterior.py).
 
 properties:
   calibration:
