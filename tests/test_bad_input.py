@@ -426,6 +426,64 @@ def test_an_interrupted_engine_run_is_not_a_result(tmp_path):
     assert not list(run.glob("restart_forced_*"))
 
 
+SIGINT_DECK = """\
+atom_style sphere
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+region reg block -0.1 0.1 -0.1 0.1 -0.1 0.1 units box
+create_box 1 reg
+neighbor 0.002 bin
+neigh_modify delay 0
+pair_style gran model hertz tangential history
+pair_coeff * *
+fix m1 all property/global youngsModulus peratomtype 5e6
+fix m2 all property/global poissonsRatio peratomtype 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.3
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
+create_atoms 1 single 0 0 0 units box
+set atom 1 diameter 0.01 density 2500
+fix integr all nve/sphere
+timestep 1e-6
+thermo 1000000
+run 200000000
+"""
+
+
+@pytest.mark.engine
+def test_ctrl_c_to_the_real_engine_is_not_a_result(engine, tmp_path, monkeypatch):
+    """The engine itself: SIGINT makes LIGGGHTS write restart_forced_liggghts_<step>.data and end
+    its run loop normally ("Loop time ... for <all> steps", exit 0); the runner refuses the run."""
+    import signal
+    import threading
+    import time
+
+    procs = []
+    real_popen = subprocess.Popen
+
+    def popen(*a, **k):
+        procs.append(real_popen(*a, **k))
+        return procs[-1]
+
+    monkeypatch.setattr(liggghts.subprocess, "Popen", popen)
+    deck = tmp_path / "in.sigint.liggghts"
+    deck.write_text(SIGINT_DECK)
+
+    def interrupt():
+        time.sleep(3)
+        procs[0].send_signal(signal.SIGINT)
+
+    threading.Thread(target=interrupt, daemon=True).start()
+    with pytest.raises(liggghts.LiggghtsError, match=r"interrupted \(SIGINT/SIGTERM\)"):
+        liggghts.run(deck, tmp_path / "run", binary=engine, echo=False, timeout=120)
+    screen = (tmp_path / "run" / "screen.log").read_text()
+    assert liggghts.INTERRUPT_MARK in screen and procs[0].returncode == 0, screen[-2000:]
+    assert "Forced restart written" in screen, screen[-2000:]  # ... and removed:
+    assert not list((tmp_path / "run").glob("restart_forced_*"))
+
+
 def test_a_killed_runs_hidden_cache_folder_is_cleaned(tmp_path):
     root = tmp_path / "cache"
     root.mkdir()
