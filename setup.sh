@@ -4,12 +4,22 @@
 #   the Python environment (.venv, dependencies pinned in pyproject.toml),
 #   the engine (LIGGGHTS built from Debian's source package with our models),
 #   then `snakemake --cores N` (the `all` target).
-# Usage: bash setup.sh [--no-run]      (--no-run: install and build only)
+# Usage: bash setup.sh [--no-run] [--bench]
+#   --no-run: install and build only
+#   --bench:  also the engine benchmarks' tools (benchmarks/bench_study_step.py,
+#             profile_study_step.py): Debian's LAMMPS and linux-perf
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 
 run_main=1
-[ "${1:-}" = "--no-run" ] && run_main=0
+bench=0
+for arg in "$@"; do
+    case "$arg" in
+        --no-run) run_main=0 ;;
+        --bench) bench=1 ;;
+        *) echo "setup.sh: unknown option $arg (allowed: --no-run, --bench)" >&2; exit 2 ;;
+    esac
+done
 cores="$(nproc)"
 
 SUDO=""
@@ -24,6 +34,11 @@ $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-rec
     python3 python3-venv python3-dev \
     libglu1-mesa libgl1 libxrender1 libxcursor1 libxft2 libxinerama1 libxext6 libfontconfig1 \
     > /tmp/burrow-dem-apt.log 2>&1 || { tail -30 /tmp/burrow-dem-apt.log; exit 1; }
+if [ "$bench" = 1 ]; then
+    echo "== benchmark tools (Debian's LAMMPS, linux-perf)"
+    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends lammps linux-perf \
+        >> /tmp/burrow-dem-apt.log 2>&1 || { tail -30 /tmp/burrow-dem-apt.log; exit 1; }
+fi
 
 echo "== python environment (.venv)"
 if [ ! -x .venv/bin/python ]; then

@@ -99,7 +99,8 @@ def test_every_other_command_is_checked():
 
 def test_setup_command():
     setup = (REPO / "setup.sh").read_text()
-    assert '"${1:-}" = "--no-run"' in setup  # the README's `bash setup.sh --no-run`
+    assert "--no-run) run_main=0" in setup  # the README's `bash setup.sh --no-run`
+    assert "--bench) bench=1" in setup and "lammps linux-perf" in setup  # the engine benchmarks' tools
     assert "python3 -m venv .venv" in setup  # `source .venv/bin/activate`
     assert "-m pip install -q -e ." in setup
     assert ".venv/bin/snakemake --cores \"$cores\" engine" in setup
