@@ -47,6 +47,27 @@ def kratio(stiffness_ratio: float, reading: str) -> float:
                           f"(allowed: {', '.join(READINGS)})")
 
 
+#: where a study run's contact parameters come from (``study.contact``)
+CONTACT_SOURCES = ("table1", "calibrated")
+
+
+def calibrated(contact: dict, calibration: dict) -> dict:
+    """The ``contact`` section with the calibration's most probable values (``study.contact:
+    calibrated``): E*, friction, rolling resistance and the stiffness-ratio reading from
+    calibration.json's ``fitted``; everything else (density, wall friction, timestep
+    fraction, rolling model) as configured."""
+    f = calibration["fitted"]
+    out = dict(contact)
+    out.update(effective_modulus_Pa=float(f["effective_modulus_Pa"]), friction_deg=float(f["friction_deg"]),
+               rolling_friction=float(f["rolling_friction"]), stiffness_ratio_reading=str(f["stiffness_ratio_reading"]))
+    k = kratio_of(out)
+    if not math.isclose(k, float(f["kratio_kn_over_ks"]), rel_tol=1e-9):
+        raise ContactLawError(
+            f"invalid setting study.contact = calibrated: the calibration's kratio {f['kratio_kn_over_ks']} is not "
+            f"contact.stiffness_ratio = {contact['stiffness_ratio']} read as {f['stiffness_ratio_reading']} ({k})")
+    return out
+
+
 def kratio_of(contact: dict) -> float:
     """kratio from a configuration's ``contact`` section."""
     return kratio(contact["stiffness_ratio"], contact.get("stiffness_ratio_reading", "ks_over_kn"))

@@ -134,6 +134,7 @@ discrepancy:
 # Set 2 burial (placement), shell opening, shell uplift. Results in
 # {results_root}/{scale}/{case}/{penetration,burial,opening,uplift}/forces.csv
 study:
+  contact: table1                # table1 (the paper's, `contact` above) | calibrated (calibration.json's most probable)
   mass_scaling: 1                # extra density scaling of the study runs (1 = none, paper)
 penetration:
   speed_m_s: 0.1                 # v_p, down (paper 10 cm/s)

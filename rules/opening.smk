@@ -16,7 +16,7 @@ rule burial:
     conda:
         "../envs/burrow.yaml"
     input:
-        **study_smk.inputs(RESULTS, ENGINE, MESH_DIR),
+        **study_smk.inputs(RESULTS, ENGINE, MESH_DIR, CFG),
         deck="liggghts_inputs/in.burial.liggghts",
         state=BURIAL_STATE,
     output:
@@ -37,7 +37,7 @@ rule opening:
     conda:
         "../envs/burrow.yaml"
     input:
-        **study_smk.inputs(RESULTS, ENGINE, MESH_DIR),
+        **study_smk.inputs(RESULTS, ENGINE, MESH_DIR, CFG),
         deck="liggghts_inputs/in.opening.liggghts",
         state=f"{RESULTS}/{{case}}/burial/final.restart",
     output:
@@ -58,7 +58,7 @@ rule uplift:
     conda:
         "../envs/burrow.yaml"
     input:
-        **study_smk.inputs(RESULTS, ENGINE, MESH_DIR),
+        **study_smk.inputs(RESULTS, ENGINE, MESH_DIR, CFG),
         deck="liggghts_inputs/in.uplift.liggghts",
         state=f"{RESULTS}/{{case}}/opening/final.restart",
     output:

@@ -9,7 +9,7 @@ rule penetration:
     conda:
         "../envs/burrow.yaml"
     input:
-        **study_smk.inputs(RESULTS, ENGINE, MESH_DIR),
+        **study_smk.inputs(RESULTS, ENGINE, MESH_DIR, CFG),
         deck="liggghts_inputs/in.penetration.liggghts",
         bed=f"{RESULTS}/sample/bed.restart",
     output:

@@ -18,9 +18,18 @@ def outputs(results: str, stage: str) -> dict:
     return {name.replace(".", "_"): f"{d}/{name}" for name in STAGE_FILES}
 
 
-def inputs(results: str, engine: str, meshes: str) -> dict:
-    """Inputs every stage rule has: engine, sample report, meshes, the driver's code."""
+def calibration_input(cfg: dict) -> list[str]:
+    """The calibration.json a study run reads when ``study.contact`` is calibrated (else none)."""
+    if cfg["study"].get("contact", "table1") != "calibrated":
+        return []
+    return [f"{cfg['results_root']}/calibration/{cfg['calibration']['preset']}/calibration.json"]
+
+
+def inputs(results: str, engine: str, meshes: str, cfg: dict | None = None) -> dict:
+    """Inputs every stage rule has: engine, sample report, meshes, the driver's code, and
+    (``cfg`` given, ``study.contact: calibrated``) the calibration it takes its contact from."""
     return {
+        "calibration": calibration_input(cfg) if cfg is not None else [],
         "engine": engine,
         "report": f"{results}/sample/sample_report.json",
         "shell": f"{meshes}/{{case}}_shell.stl",

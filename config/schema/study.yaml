@@ -8,6 +8,17 @@ properties:
     additionalProperties: false
     description: Settings shared by every study run (Sets 1 and 2).
     properties:
+      contact:
+        type: string
+        enum: [table1, calibrated]
+        default: table1
+        description: >-
+          Where the contact parameters of the study runs (Sets 1 and 2) come from. table1: the section
+          `contact` (the paper's Table 1 values; for the comparison with the paper). calibrated: the
+          most probable values of the calibration (E*, friction, rolling resistance, stiffness-ratio
+          reading) from {results_root}/calibration/{calibration.preset}/calibration.json, an input of
+          every stage (so `snakemake` runs the calibration first); the bed keeps the `contact` it was
+          prepared with, and density, wall friction and timestep fraction stay as configured.
       mass_scaling:
         type: number
         minimum: 1
