@@ -8,17 +8,27 @@
 # model (or this script) changes. Environment:
 #   BURROW_ENGINE_CACHE  cache root (default /var/cache/burrow-dem/engine)
 #   BURROW_BUILD_JOBS    parallel compile jobs (default: nproc)
+#   BURROW_ENGINE_CXXFLAGS  optimisation flags instead of the default -O2 -funroll-loops
+#                        -fstrict-aliasing (docs/engine/profile.md: -O3 -march=native
+#                        measured no faster on the study step)
 set -euo pipefail
 
 out="${1:?usage: build_engine.sh OUTPUT_BINARY}"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cache="${BURROW_ENGINE_CACHE:-/var/cache/burrow-dem/engine}"
 jobs="${BURROW_BUILD_JOBS:-$(nproc)}"
-cxxflags="-O2 -funroll-loops -fstrict-aliasing -std=c++11 -Wno-literal-suffix -Wno-deprecated-declarations"
+cxxflags="${BURROW_ENGINE_CXXFLAGS:--O2 -funroll-loops -fstrict-aliasing} -std=c++11 -Wno-literal-suffix -Wno-deprecated-declarations"
 orig="liggghts_3.8.0+repack1.orig.tar.xz"
 
+# -march=native (BURROW_ENGINE_CXXFLAGS): the binary is built where it runs; the key
+# then holds the target the compiler resolves it to, so a shared cache never serves
+# it to another processor
+native=""
+case "$cxxflags" in *-march=native*)
+    native="$(g++ -march=native -Q --help=target 2>/dev/null | grep -E '^ +-march=' | tr -s ' \t' ' ' || true)" ;;
+esac
 key="$( (cd "$here" && find src patches style_contact_model_user.whitelist build_engine.sh -type f -print0 \
-          | sort -z | xargs -0 sha256sum; echo "$cxxflags") | sha256sum | cut -c1-16)"
+          | sort -z | xargs -0 sha256sum; echo "$cxxflags"; echo "$native") | sha256sum | cut -c1-16)"
 bin="$cache/$key/liggghts"
 
 log() { echo "[engine] $*"; }
