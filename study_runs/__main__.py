@@ -24,7 +24,9 @@ def main(argv=None) -> int:
     ap.add_argument("--echo", action="store_true", help="show the LIGGGHTS output")
     a = ap.parse_args(argv)
     try:
-        cfg = config.load(a.config, {"scale": a.scale} if a.scale else None)
+        import stage_checks  # every stage's checks, as the Snakefile runs them (collected above the stages)
+
+        cfg = stage_checks.load(a.config, {"scale": a.scale} if a.scale else None)
         out = stages.run(cfg, a.stage, a.case, ranks=a.ranks or cfg["engine"]["mpi_ranks"], echo=a.echo)
     except (config.ConfigError, LiggghtsError, FileNotFoundError) as err:
         print(f"error: {err}", file=sys.stderr)
