@@ -38,6 +38,7 @@ import numpy as np
 from burrow import REPO
 from burrow import inertial
 from burrow import liggghts
+from burrow import symmetry as sym
 from burrow.config import ConfigError
 
 from burrow_cycle.forces import anchor_slip, phase_rows, raw_forces, write_forces
@@ -151,16 +152,22 @@ class Plan:
     meta: dict = field(default_factory=dict)
 
 
-def stem_triangles(radius: float, z0: float, length: float, nseg: int) -> np.ndarray:
+def stem_triangles(radius: float, z0: float, length: float, nseg: int, symmetry: str = "full") -> np.ndarray:
     """An open tube (no caps) about the z axis from z0 to z0 + length, in mesh
-    coordinates (tip at 0); rings about one segment length apart."""
+    coordinates (tip at 0); rings about one segment length apart; in a cut domain
+    (burrow/symmetry.py) the part in the wedge (nseg / factor segments)."""
     nz = max(1, math.ceil(length / (2 * math.pi * radius / nseg)))
-    th = np.linspace(0, 2 * np.pi, nseg, endpoint=False)
+    k_sym = sym.factor(symmetry)
+    full = k_sym == 1
+    nseg_part = nseg if full else nseg // k_sym
+    th = np.linspace(0, 2 * np.pi, nseg, endpoint=False) if full else np.linspace(0, sym.angle(symmetry), nseg_part + 1)
+    if not full:
+        th[-1] = sym.angle(symmetry)
     zs = np.linspace(z0, z0 + length, nz + 1)
     tri = []
     for k in range(nz):
-        for i in range(nseg):
-            j = (i + 1) % nseg
+        for i in range(nseg_part):
+            j = (i + 1) % nseg if full else i + 1
             p = [(radius * math.cos(th[a]), radius * math.sin(th[a]), zs[b])
                  for a, b in ((i, k), (j, k), (j, k + 1), (i, k + 1))]
             tri += [(p[0], p[1], p[2]), (p[0], p[2], p[3])]
@@ -339,7 +346,8 @@ def run(cfg: dict, case: str, *, ranks: int = 1, log: str | Path | None = None,
     for name, src in pl.extra.items():
         if not Path(src).exists():
             raise FileNotFoundError(f"{src} is missing (input of the cycle stage: run the burial first)")
-    stem = stem_triangles(pl.meta["stem_radius_m"], pl.meta["stem_z0_m"], pl.meta["stem_length_m"], 48)
+    stem = stem_triangles(pl.meta["stem_radius_m"], pl.meta["stem_z0_m"], pl.meta["stem_length_m"], 48,
+                          str(pl.meta.get("symmetry", "full")))
     stem_file = pl.rundir / "stem.stl"
     old = G.read_stl(stem_file) if stem_file.exists() else None
     if old is None or old.shape != stem.shape or not np.allclose(old, stem, atol=1e-12):
@@ -358,7 +366,7 @@ def run(cfg: dict, case: str, *, ranks: int = 1, log: str | Path | None = None,
         if k == 0:
             first = raw_forces(d)[0]
             z0 = (pl.meta["tip_z0_m"] - first[8], pl.meta["tip_z0_m"] - first[9])
-        prow = phase_rows(d, p, float(pl.base["dt"]), dr, z0)
+        prow = phase_rows(d, p, float(pl.base["dt"]), dr, z0, int(pl.meta.get("symmetry_factor", 1)))
         rows += prow
         dr = (prow[-1]["shell_dr_m"], prow[-1]["foot_dr_m"])
         info = {"cycle": p.cycle, "phase": p.name, "step_start": p.step_start, "step_end": p.step_end,

@@ -20,6 +20,10 @@ CSV_COLUMNS = ["time_s", "step", "cycle", "phase", "shell_z_m", "foot_z_m", "she
                "shell_contacts", "foot_contacts"]
 
 
+# the sums over a body's contacts that a cut domain multiplies by its factor
+_SUMS = ("shell_fz", "foot_fz", "stem_fz", "shell_fr", "foot_fr", "stem_fr")
+
+
 def _body_sums(c: np.ndarray) -> dict:
     """Forces of one contact snapshot: vertical force ON each mesh (z up) and the
     radial push of each dilating surface on the soil (sum of the particle forces
@@ -45,8 +49,13 @@ def raw_forces(d: Path) -> np.ndarray:
                           for a in state["attempts"]])
 
 
-def phase_rows(d: Path, p, dt: float, dr0: tuple[float, float], z0: tuple[float, float]) -> list[dict]:
+def phase_rows(d: Path, p, dt: float, dr0: tuple[float, float], z0: tuple[float, float],
+               factor: int = 1) -> list[dict]:
     """The forces.csv rows of one finished phase (from its raw and contact outputs).
+
+    ``factor`` > 1: a cut domain's (burrow/symmetry.py); the forces and powers are
+    the part-penetrator's sums x factor (the raw sums in the *_part columns that
+    write_forces adds).
 
     Positions: z0 = (shell, foot) = (tip z at the cycle's start, minus the
     engine's reference-point z of each mesh there): the engine's reference
@@ -66,6 +75,8 @@ def phase_rows(d: Path, p, dt: float, dr0: tuple[float, float], z0: tuple[float,
         if c is None:
             raise liggghts.LiggghtsError(f"{d}: no contact snapshot at step {s}")
         b = _body_sums(c)
+        part = {f"{n}_part": b[n] for n in _SUMS}
+        b.update({n: factor * b[n] for n in _SUMS})
         tau = (s - p.step_start) * dt
         shell_dr = dr0[0] + p.vr_shell * tau
         foot_dr = dr0[1] + p.vr_foot * tau
@@ -81,7 +92,7 @@ def phase_rows(d: Path, p, dt: float, dr0: tuple[float, float], z0: tuple[float,
             "shell_power_W": -b["shell_fz"] * p.vz_shell + b["shell_fr"] * p.vr_shell,
             "foot_power_W": -foot_fz * p.vz_foot + b["foot_fr"] * p.vr_foot,
             "shell_contacts": b["shell_n"], "foot_contacts": b["foot_n"] + b["stem_n"],
-        })
+        } | (part if factor > 1 else {}))
     if not rows or rows[-1]["step"] != p.step_end or rows[0]["step"] != p.step_start:
         raise liggghts.LiggghtsError(f"{d}: the force output does not span steps {p.step_start}-{p.step_end}")
     return rows
@@ -112,11 +123,13 @@ def anchor_slip(d: Path, p, anchor: str) -> dict:
 
 
 def write_forces(path: Path, rows: list[dict]) -> None:
-    """forces.csv of the cycle: one row a force output step of every phase."""
-    lines = [",".join(CSV_COLUMNS)]
+    """forces.csv of the cycle: one row a force output step of every phase (a cut
+    domain's raw sums on the part-penetrator after CSV_COLUMNS)."""
+    cols = CSV_COLUMNS + ([f"{n}_part" for n in _SUMS] if rows and f"{_SUMS[0]}_part" in rows[0] else [])
+    lines = [",".join(cols)]
     for r in rows:
         lines.append(",".join(str(r[c]) if c in ("step", "cycle", "phase", "shell_contacts", "foot_contacts")
-                              else f"{r[c]:.10g}" for c in CSV_COLUMNS))
+                              else f"{r[c]:.10g}" for c in cols))
     liggghts.atomic_write_text(path, "\n".join(lines) + "\n")
 
 

@@ -9,6 +9,12 @@ Outputs (in the output folder, ``results/{scale}/meshes`` in the pipeline):
   minimum angle, largest deviation from the analytic surface;
 * ``profiles.png`` -- the profiles side by side, with dimensions.
 
+In a cut domain (``study.symmetry`` half or quarter, burrow/symmetry.py) the STL
+files hold the part in the wedge only, open along the mirror planes; the
+report's volume and area are the part's times the factor (checked against the
+whole's exact values as before), with the part's own values, the symmetry and
+its factor in extra columns.
+
 Every case is checked before anything is meshed, and nothing is written
 under its final name until every file is ready (``.part`` files, then renamed),
 so bad input or a failed mesh leaves no file behind.
@@ -26,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from burrow import symmetry as sym
 from meshes import generate
 from meshes.profile import MM, Penetrator, penetrators
 
@@ -59,20 +66,26 @@ def profile_table(p: Penetrator, n_shell: int = 1501, n_foot: int = 201) -> str:
     return out.getvalue()
 
 
-def report_rows(p: Penetrator, surfaces: dict) -> list[dict]:
+SYMMETRY_COLUMNS = ["symmetry", "symmetry_factor", "part_volume_cm3", "part_area_cm2"]
+
+
+def report_rows(p: Penetrator, surfaces: dict, symmetry: str = "full") -> list[dict]:
+    k = sym.factor(symmetry)
     rows = []
     for part in generate.PARTS:
         s = surfaces[part]
         ang = generate.triangle_angles_deg(s.nodes, s.triangles)
         edges = generate.edge_lengths(s.nodes, s.triangles)
-        vol = generate.signed_volume(s.nodes, s.triangles)
+        part_vol = generate.signed_volume(s.nodes, s.triangles)
+        part_area = generate.area(s.nodes, s.triangles)
+        vol = k * part_vol
         exact_v = p.shell_volume() if part == "shell" else p.foot_volume()
         exact_a = p.shell_area() if part == "shell" else p.foot_area()
         rows.append({
             "case": p.name, "part": part, "label": p.label, "shape": p.shape if part == "shell" else "cone",
             "volume_cm3": f"{vol * 1e6:.4f}", "exact_volume_cm3": f"{exact_v * 1e6:.4f}",
             "volume_error_pct": f"{100 * (vol - exact_v) / exact_v:.4f}",
-            "area_cm2": f"{generate.area(s.nodes, s.triangles) * 1e4:.4f}",
+            "area_cm2": f"{k * part_area * 1e4:.4f}",
             "exact_area_cm2": f"{exact_a * 1e4:.4f}",
             "triangles": len(s.triangles), "nodes": len(s.nodes),
             "min_angle_deg": f"{ang.min():.2f}",
@@ -82,12 +95,16 @@ def report_rows(p: Penetrator, surfaces: dict) -> list[dict]:
             "deviation_limit_mm": f"{s.deviation_limit / MM:.5f}",
             "cone_half_angle_deg": f"{p.cone_half_angle_deg:.4f}" if part == "foot" else "",
         })
+        if k > 1:
+            rows[-1].update({"symmetry": symmetry, "symmetry_factor": k,
+                             "part_volume_cm3": f"{part_vol * 1e6:.4f}", "part_area_cm2": f"{part_area * 1e4:.4f}"})
     return rows
 
 
 def report_table(rows: list[dict]) -> str:
     out = io.StringIO()
-    w = csv.DictWriter(out, fieldnames=REPORT_COLUMNS, lineterminator="\n")
+    cols = REPORT_COLUMNS + (SYMMETRY_COLUMNS if rows and "symmetry" in rows[0] else [])
+    w = csv.DictWriter(out, fieldnames=cols, lineterminator="\n")
     w.writeheader()
     w.writerows(rows)
     return out.getvalue()
@@ -161,24 +178,25 @@ def profiles_figure(pens: dict[str, Penetrator], path: Path) -> None:
 
 def build(cfg: dict, outdir: str | os.PathLike, log=None) -> list[Path]:
     """Mesh every case of ``cfg`` (``cases``, ``meshes`` and, for grain-sized meshes,
-    ``sample`` sections) into ``outdir``."""
+    ``sample`` sections; ``study.symmetry`` for a cut domain) into ``outdir``."""
     log = log or (lambda msg: print(msg, file=sys.stderr))
     # checked first: nothing written on error; sizes left null follow the scale's grains
     m = generate.settings(cfg.get("meshes"), cfg.get("sample"))
     pens = penetrators({"cases": cfg.get("cases"), "meshes": m})
+    symmetry = sym.mode_of(cfg)
     outdir = Path(outdir)
     texts: dict[str, str] = {}
     rows = []
     for name, p in pens.items():
         surfaces = {}
         for part in generate.PARTS:
-            s = generate.mesh_part(p, part, m)
+            s = generate.mesh_part(p, part, m, symmetry)
             surfaces[part] = s
             texts[f"{name}_{part}.stl"] = generate.stl_text(s)
             log(f"{name} {part}: {len(s.triangles)} triangles, max deviation "
                 f"{s.max_deviation / MM:.4f} mm (limit {s.deviation_limit / MM:.4f} mm)")
         texts[f"{name}_profile.csv"] = profile_table(p)
-        rows += report_rows(p, surfaces)
+        rows += report_rows(p, surfaces, symmetry)
     texts["mesh_report.csv"] = report_table(rows)
     outdir.mkdir(parents=True, exist_ok=True)
     parts = []

@@ -179,8 +179,12 @@ class _Part:
 # ---------------------------------------------------------------------------
 # gmsh
 # ---------------------------------------------------------------------------
-def _gmsh_mesh(part: _Part, m: dict, size_constant: float, dev: float):
-    """Mesh the part's boundary with gmsh; return nodes, triangles, lateral flags."""
+def _gmsh_mesh(part: _Part, m: dict, size_constant: float, dev: float, sweep: float = 2 * math.pi):
+    """Mesh the part's boundary with gmsh; return nodes, triangles, lateral flags.
+
+    ``sweep`` < 2 pi (a cut domain, burrow/symmetry.py) revolves the section from
+    the x-z half-plane (y = 0, x >= 0) by that angle only, and leaves the two cut
+    faces on the mirror planes out: the surface is open along the cut."""
     import gmsh
 
     hmax = m["max_element_size_mm"] * MM
@@ -217,12 +221,14 @@ def _gmsh_mesh(part: _Part, m: dict, size_constant: float, dev: float):
         curves.append(occ.addLine(prev, axis_top))
         curves.append(occ.addLine(axis_top, axis_bottom))
         face = occ.addPlaneSurface([occ.addCurveLoop(curves)])
-        occ.revolve([(2, face)], 0, 0, 0, 0, 0, 1, 2 * math.pi)
+        occ.revolve([(2, face)], 0, 0, 0, 0, 0, 1, sweep)
         occ.synchronize()
         vols = gmsh.model.getEntities(3)
         if len(vols) != 1:
             raise RuntimeError(f"gmsh made {len(vols)} volumes for {part.p.name} {part.part}")
         surfaces = [t for _, t in gmsh.model.getBoundary(vols, oriented=False)]
+        if sweep < 2 * math.pi - 1e-12:
+            surfaces = [t for t in surfaces if not _on_mirror_plane(t, part)]
         discs = {}
         for t in surfaces:
             if gmsh.model.getType(2, t) == "Plane":   # a closing disc
@@ -267,6 +273,17 @@ def _gmsh_mesh(part: _Part, m: dict, size_constant: float, dev: float):
     return coords[order].copy(), renum[tris], lateral
 
 
+def _on_mirror_plane(tag: int, part: _Part) -> bool:
+    """A planar face of the revolved solid that lies in the plane x = 0 or y = 0 (a cut face)."""
+    import gmsh
+
+    if gmsh.model.getType(2, tag) != "Plane":
+        return False
+    bb = gmsh.model.getBoundingBox(2, tag)
+    tol = 1e-6 * max(1.0, part.z1 - part.z0)   # gmsh pads bounding boxes by 1e-7
+    return (max(abs(bb[0]), abs(bb[3])) < tol) or (max(abs(bb[1]), abs(bb[4])) < tol)
+
+
 def _snap(nodes: np.ndarray, tris: np.ndarray, lateral: np.ndarray, part: _Part) -> None:
     """Put the lateral surface's nodes on the exact profile r = R(z) (in place)."""
     ids = np.unique(tris[lateral].ravel())
@@ -286,11 +303,14 @@ class OpenSurfaceError(RuntimeError):
     """gmsh returned a surface that is not closed (an edge in other than two triangles)."""
 
 
-def orient_outward(nodes: np.ndarray, tris: np.ndarray) -> np.ndarray:
+def orient_outward(nodes: np.ndarray, tris: np.ndarray, open_ok: bool = False) -> np.ndarray:
     """Orient a closed surface's triangles consistently, normals outward.
 
     Raises RuntimeError if the surface is not closed (every edge in exactly two
-    triangles) or not orientable.
+    triangles) or not orientable. ``open_ok``: a surface cut open on mirror
+    planes through the axis (edges in one triangle allowed on the cut); its
+    signed volume (the faces on the planes through the origin add nothing to
+    it) still gives the side that is out.
     """
     tris = tris.copy()
     n = len(tris)
@@ -298,11 +318,14 @@ def orient_outward(nodes: np.ndarray, tris: np.ndarray) -> np.ndarray:
     flat = edges.reshape(-1, 2)
     _, inv, counts = np.unique(flat, axis=0, return_inverse=True, return_counts=True)
     inv = inv.ravel()
-    if np.any(counts != 2):
-        raise OpenSurfaceError(f"surface not closed: {int(np.sum(counts != 2))} edges not shared by exactly two triangles")
-    # the two triangles of every edge
+    bad = (counts > 2) | (counts < 1) if open_ok else counts != 2
+    if np.any(bad):
+        raise OpenSurfaceError(f"surface not closed: {int(np.sum(bad))} edges not shared by exactly two triangles")
+    # the two triangles of every edge shared by two (a cut's edges have one)
     owner = np.argsort(inv, kind="stable")
-    pair = (owner // 3).reshape(-1, 2)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    shared = starts[counts == 2]
+    pair = np.column_stack([owner[shared] // 3, owner[shared + 1] // 3])
     nbrs = [[] for _ in range(n)]
     for a, b in pair:
         nbrs[a].append(b)
@@ -366,18 +389,27 @@ def max_deviation(nodes: np.ndarray, tris: np.ndarray, lateral: np.ndarray, part
     return dev
 
 
-def mesh_part(p: Penetrator, part: str, meshes_cfg: dict | None = None) -> Surface:
-    """Mesh one part ('shell' or 'foot') of a case, refined until it meets the deviation rule."""
+def mesh_part(p: Penetrator, part: str, meshes_cfg: dict | None = None, symmetry: str = "full") -> Surface:
+    """Mesh one part ('shell' or 'foot') of a case, refined until it meets the deviation rule;
+    in a cut domain (``symmetry`` half or quarter) only the part in the wedge, open along the cut."""
+    from burrow import symmetry as sym
+
     m = settings(meshes_cfg)
+    sweep = sym.angle(symmetry)
+    cut = symmetry != sym.DEFAULT
     dev = deviation_limit(m)
     geo = _Part(p, part)
     c = _SIZE_CONSTANT
     got, open_error = None, None
     for _ in range(_MAX_TRIES):
-        nodes, tris, lateral = _gmsh_mesh(geo, m, c, dev)
+        nodes, tris, lateral = _gmsh_mesh(geo, m, c, dev, sweep)
         _snap(nodes, tris, lateral, geo)
+        if cut:  # nodes on the mirror planes exactly on them (gmsh's cos(pi/2) is 6e-17)
+            scale = max(geo.r0, geo.r1, 1e-3)
+            nodes[np.abs(nodes[:, 0]) < 1e-12 * scale, 0] = 0.0
+            nodes[np.abs(nodes[:, 1]) < 1e-12 * scale, 1] = 0.0
         try:
-            tris = orient_outward(nodes, tris)
+            tris = orient_outward(nodes, tris, open_ok=cut)
         except OpenSurfaceError as e:
             # gmsh now and then folds the fan of triangles around the cone's apex (an edge
             # in four triangles) for some sizes; a slightly finer size meshes it cleanly

@@ -9,7 +9,8 @@ from meshes.build import build
 
 
 def mesh_penetrators(output, params, **_):
-    cfg = {"cases": params.cases, "meshes": params.meshes, "sample": params.sample}
+    cfg = {"cases": params.cases, "meshes": params.meshes, "sample": params.sample,
+           "study": {"symmetry": getattr(params, "symmetry", "full")}}
     # build() reports on stderr, which is the rule's log
     written = build(cfg, Path(output.report).parent)
     missing = {Path(f) for f in output} - set(written)

@@ -110,10 +110,15 @@ def _grid(ncase: int, stages: Sequence[str]):
     return fig, axes
 
 
-def _draw_meshes(ax, mesh_files: Sequence[str | Path]) -> None:
+def _draw_meshes(ax, mesh_files: Sequence[str | Path], mode: str = "full") -> None:
     for f in mesh_files:
         pts, tri = section.read_stl(f)
-        seg = section.mesh_section(pts, tri)
+        if mode == "full":
+            seg = section.mesh_section(pts, tri)
+        else:  # a cut mesh ends on the plane y = 0: cut just inside the wedge
+            seg = section.mesh_section(pts, tri, y0=1e-6)
+            if section.mirrored(mode):
+                seg = np.concatenate([seg, seg * np.array([-1.0, 1.0])])
         ax.add_collection(LineCollection(seg, colors="tab:red", linewidths=1.0, zorder=5))
 
 
@@ -140,18 +145,19 @@ def fig6(particles: Mapping[str, Mapping[str, str | Path]], out, settings: Mappi
                 continue
             frame = DumpFile(by_stage[stage]).last_frame()
             t = section.slice_thickness(frame, settings["slice_thickness_m"])
-            sec = section.displacement_section(frame, t)
+            mode = section.domain(frame)
+            sec = section.displacement_section(frame, t, mode)
             colours = np.where(sec.up, UP_COLOUR, DOWN_COLOUR)
             d = 2.0 * sec.radius
             ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy",
                                                 offsets=np.column_stack([sec.x, sec.z]),
                                                 offset_transform=ax.transData, facecolors=colours,
                                                 edgecolors="none"))
-            _draw_meshes(ax, meshes.get(case, {}).get(stage, []))
+            _draw_meshes(ax, meshes.get(case, {}).get(stage, []), mode)
             _frame_axes(ax, sec.x, sec.z,
                         f"{_label(case, labels)}, {STAGE_TITLES[stage]}\n"
                         f"{int(sec.up.sum())} up (black), {int((~sec.up).sum())} down (grey)\n"
-                        f"slice |y| < {0.5 * t * 1e3:.3g} mm", pad=float(sec.radius.max(initial=0.0)))
+                        f"{section.caption(t, mode)}", pad=float(sec.radius.max(initial=0.0)))
     fig.suptitle("Figure 6: vertical displacement in the section through the axis")
     save(fig, out, settings["dpi"])
 
@@ -171,21 +177,27 @@ def fig7(contacts: Mapping[str, Mapping[str, str | Path]], particles: Mapping[st
                 continue
             pframe = DumpFile(particles[case][stage]).last_frame()
             t = section.slice_thickness(pframe, settings["slice_thickness_m"])
+            mode = section.domain(pframe)
             ch = section.force_chains(DumpFile(by_stage[stage]).last_frame(), t,
                                       sigma=settings["force_chain_sigma"],
-                                      statistics=settings["force_chain_statistics"])
+                                      statistics=settings["force_chain_statistics"], mode=mode)
             if ch.force.size:
                 widths = wmax * ch.force / ch.force.max()
                 order = np.argsort(ch.strong, kind="stable")  # strong chains drawn on top
                 ax.add_collection(LineCollection(ch.segments[order], linewidths=widths[order],
                                                  colors=np.where(ch.strong[order], "black", "0.6"),
                                                  capstyle="round"))
-            _draw_meshes(ax, meshes.get(case, {}).get(stage, []))
-            insec = np.abs(pframe["y"]) < 0.5 * t
-            _frame_axes(ax, pframe["x"][insec], pframe["z"][insec],
+            _draw_meshes(ax, meshes.get(case, {}).get(stage, []), mode)
+            insec = section.in_section(pframe["y"], t, mode)
+            xs = pframe["x"][insec]
+            xs = np.concatenate([xs, -xs]) if section.mirrored(mode) else xs
+            zs = np.tile(pframe["z"][insec], 2 if section.mirrored(mode) else 1)
+            _frame_axes(ax, xs, zs,
                         f"{_label(case, labels)}, {STAGE_TITLES[stage]}\n"
                         f"{ch.force.size} of {ch.n_section} contacts > mean ({ch.mean:.3g} N)\n"
                         f"{int(ch.strong.sum())} > mean + {settings['force_chain_sigma']:g} sd "
-                        f"({ch.threshold_strong:.3g} N, black)", pad=float(pframe["radius"].max(initial=0.0)))
+                        f"({ch.threshold_strong:.3g} N, black)"
+                        + ("" if mode == "full" else f"\n{section.caption(t, mode)}"),
+                        pad=float(pframe["radius"].max(initial=0.0)))
     fig.suptitle("Figure 7: force chains in the section through the axis")
     save(fig, out, settings["dpi"])

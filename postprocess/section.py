@@ -4,6 +4,13 @@ The section is the slab |y| < t/2 around the x-z plane (the axis is x = y = 0),
 t = ``slice_thickness_m`` or, when that is null, one mean particle diameter of the
 dumped particles. Everything here is array work on whole frames (no Python loops
 over particles or contacts).
+
+In a cut domain (``study.symmetry`` half or quarter, burrow/symmetry.py; read
+from the frame itself: no grain on the far side of a mirror plane) the section is
+taken ON THE MIRROR PLANE y = 0: the slab 0 <= y < t of the wedge's grains (the
+same thickness t as the whole chamber's slab); in a quarter, whose grains lie at
+x >= 0 only, the section is mirrored about the axis to x < 0 as well
+(:func:`caption` says which).
 """
 from __future__ import annotations
 
@@ -11,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from burrow import symmetry as sym
 from burrow.dump import Frame
 
 # the pair/gran/local columns "pos id force": x1 y1 z1 x2 y2 z2 id1 id2 periodic fx fy fz
@@ -34,13 +42,43 @@ class DisplacementSection:
     thickness: float
 
 
-def displacement_section(particles: Frame, thickness: float) -> DisplacementSection:
+def domain(particles: Frame) -> str:
+    """The symmetry of the domain a particle frame comes from (burrow/symmetry.py)."""
+    if len(particles) == 0:
+        return sym.DEFAULT
+    m = sym.mode_of_points(np.column_stack([particles["x"], particles["y"], particles["z"]]), tol=0.0)
+    return m if m in sym.MODES else sym.DEFAULT
+
+
+def in_section(y: np.ndarray, thickness: float, mode: str = sym.DEFAULT) -> np.ndarray:
+    """The slab of the section: |y| < t/2 in the whole chamber, 0 <= y < t on a mirror plane."""
+    if mode == sym.DEFAULT:
+        return np.abs(y) < 0.5 * thickness
+    return (y >= 0.0) & (y < thickness)
+
+
+def mirrored(mode: str) -> bool:
+    """A quarter's section (x >= 0 only) is drawn mirrored about the axis as well."""
+    return sym.planes(mode)[0]
+
+
+def caption(thickness: float, mode: str = sym.DEFAULT) -> str:
+    """Which section a figure shows."""
+    if mode == sym.DEFAULT:
+        return f"slice |y| < {0.5 * thickness * 1e3:.3g} mm"
+    return (f"{mode} domain: slice 0 <= y < {thickness * 1e3:.3g} mm on the mirror plane y = 0"
+            + (", mirrored to x < 0" if mirrored(mode) else ""))
+
+
+def displacement_section(particles: Frame, thickness: float, mode: str | None = None) -> DisplacementSection:
+    mode = domain(particles) if mode is None else mode
     y = particles["y"]
-    sel = np.abs(y) < 0.5 * thickness
-    return DisplacementSection(
-        x=particles["x"][sel], z=particles["z"][sel], radius=particles["radius"][sel],
-        up=particles["c_disp[3]"][sel] > 0.0, thickness=thickness,
-    )
+    sel = in_section(y, thickness, mode)
+    x, z, r, up = (particles["x"][sel], particles["z"][sel], particles["radius"][sel],
+                   particles["c_disp[3]"][sel] > 0.0)
+    if mirrored(mode):
+        x, z, r, up = np.concatenate([x, -x]), np.tile(z, 2), np.tile(r, 2), np.tile(up, 2)
+    return DisplacementSection(x=x, z=z, radius=r, up=up, thickness=thickness)
 
 
 def pair_contacts(frame: Frame) -> dict[str, np.ndarray]:
@@ -66,16 +104,18 @@ class ForceChains:
     n_section: int        # contacts with both centres in the section
 
 
-def force_chains(contacts: Frame, thickness: float, *, sigma: float = 5.0, statistics: str = "all") -> ForceChains:
+def force_chains(contacts: Frame, thickness: float, *, sigma: float = 5.0, statistics: str = "all",
+                 mode: str = sym.DEFAULT) -> ForceChains:
     """Contacts whose both centres lie in the section, with |F| above the mean.
 
     ``statistics``: the mean and standard deviation of |F| are taken over ``all``
-    contacts of the sample or over those in the ``section``.
+    contacts of the sample or over those in the ``section``. ``mode``: the
+    domain's symmetry (the section on the mirror plane in a cut domain, mirrored
+    in a quarter: :func:`in_section`, :func:`mirrored`).
     """
     c = pair_contacts(contacts)
     f = np.sqrt(c["fx"] ** 2 + c["fy"] ** 2 + c["fz"] ** 2)
-    half = 0.5 * thickness
-    insec = (np.abs(c["y1"]) < half) & (np.abs(c["y2"]) < half)
+    insec = in_section(c["y1"], thickness, mode) & in_section(c["y2"], thickness, mode)
     pool = f if statistics == "all" else f[insec]
     mean = float(pool.mean()) if pool.size else 0.0
     std = float(pool.std()) if pool.size else 0.0
@@ -83,7 +123,11 @@ def force_chains(contacts: Frame, thickness: float, *, sigma: float = 5.0, stati
     seg = np.stack([np.column_stack([c["x1"][draw], c["z1"][draw]]),
                     np.column_stack([c["x2"][draw], c["z2"][draw]])], axis=1)
     thr = mean + sigma * std
-    return ForceChains(segments=seg, force=f[draw], strong=f[draw] > thr, mean=mean, std=std,
+    force = f[draw]
+    if mirrored(mode):
+        seg = np.concatenate([seg, seg * np.array([-1.0, 1.0])])
+        force = np.tile(force, 2)
+    return ForceChains(segments=seg, force=force, strong=force > thr, mean=mean, std=std,
                        threshold_strong=thr, n_section=int(insec.sum()))
 
 

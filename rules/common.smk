@@ -25,7 +25,10 @@ from study_runs import smk as study_smk
 ROOT = CFG["results_root"]
 ENGINE = CFG["engine"]["binary"]
 RANKS = CFG["engine"]["mpi_ranks"]
-RESULTS = f"{ROOT}/{SCALE}"
+# study.symmetry (burrow/symmetry.py): a half or quarter domain's study lives beside the
+# whole chamber's, under {scale}-{symmetry}
+SYMMETRY = CFG["study"]["symmetry"]
+RESULTS = f"{ROOT}/{SCALE}" + ("" if SYMMETRY == "full" else f"-{SYMMETRY}")
 # the Snakemake of this environment (.venv need not be on PATH)
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 # the user's --config values (CLI_OVERRIDES, the Snakefile: several set= merged), for the

@@ -23,6 +23,7 @@ rule mesh_penetrators:
         cases=CFG["cases"],
         meshes=CFG["meshes"],
         sample=CFG["sample"],
+        symmetry=SYMMETRY,
     log:
         f"{MESH_DIR}/mesh_penetrators.log",
     script:

@@ -29,6 +29,8 @@ rule prepare_sample:
         # only the settings the bed depends on, so that editing another stage's
         # settings does not make the bed (and so the whole study) stale
         cfg={k: CFG[k] for k in ("scale", "engine", "contact", "sample", "cases") if k in CFG},
+        # study.symmetry alone of the study's settings: the bed of a half or quarter domain
+        symmetry=SYMMETRY,
     log:
         f"{SAMPLE_DIR}/prepare_sample.log",
     threads: RANKS

@@ -46,6 +46,7 @@ rule sweep_meshes:
         cases=lambda w: sweep_shapes.one_shape(SWEEP_CFG, w.case)["cases"],
         meshes=CFG["meshes"],
         sample=CFG["sample"],
+        symmetry=SYMMETRY,
     log:
         f"{SWEEP_MESH}/mesh_penetrators.log",
     script:

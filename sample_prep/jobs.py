@@ -10,7 +10,8 @@ from sample_prep.prepare import prepare
 def prepare_sample(input, output, params, **_):
     # engine.mpi_ranks itself, not `threads` (Snakemake caps that at --cores silently);
     # the progress lines go to stderr, which is the rule's log (no log_path: each line once)
-    prepare(params.cfg, Path(output.report).parent, binary=input.engine, ranks=params.cfg["engine"]["mpi_ranks"])
+    cfg = dict(params.cfg, study={"symmetry": params.symmetry})   # the bed's one study setting
+    prepare(cfg, Path(output.report).parent, binary=input.engine, ranks=params.cfg["engine"]["mpi_ranks"])
 
 
 if __name__ == "__main__" and "snakemake" in globals():

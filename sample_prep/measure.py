@@ -12,6 +12,10 @@ Definitions (written into the report as well):
   the two planes (spherical caps) and by a 2-D quadrature across the cylinder
   wall for the few spheres that the region's side cuts.
 * ``porosity_bulk``: 1 - (total solid volume) / (pi R^2 surface_z).
+* in a cut domain (``study.symmetry``, burrow/symmetry.py) the bed lies in the
+  wedge between the mirror planes, which no grain crosses: the solid volumes are
+  the same sums, the region's and the chamber's volumes are the wedge's (the
+  cylinder's / factor).
 * coordination number: 2 N_c / N over particle-particle contacts (``dump local``
   of ``compute pair/gran/local``), for the whole bed and for the particles whose
   centres are in the core; ``coordination_number`` is the core value.
@@ -141,10 +145,12 @@ def surface_height(x, y, z, r, R, d50, d_max) -> float:
     return float(maxima.mean())
 
 
-def porosities(atoms: dict, R: float, d50: float, margin_d50: float, chamber_radius: float | None = None) -> dict:
+def porosities(atoms: dict, R: float, d50: float, margin_d50: float, chamber_radius: float | None = None,
+               factor: int = 1) -> dict:
     """Core porosity inside radius R (less the margin), bulk porosity of the whole
     chamber (``chamber_radius``, default R: a refined bed measures its core in the
-    fine zone but its bulk over the chamber)."""
+    fine zone but its bulk over the chamber); ``factor`` > 1: the bed of a wedge
+    1 / factor of the cylinder (burrow/symmetry.py)."""
     x, y, z, r = atoms["x"], atoms["y"], atoms["z"], atoms["radius"]
     Rc = R if chamber_radius is None else chamber_radius
     d_max = 2 * float(r.max())
@@ -153,13 +159,13 @@ def porosities(atoms: dict, R: float, d50: float, margin_d50: float, chamber_rad
     rc, z0, z1 = R - m, m, zs - m
     if rc <= 0 or z1 <= z0:
         raise ValueError(f"measuring region empty: R - margin = {rc:.4g} m, z from {z0:.4g} to {z1:.4g} m")
-    v_region = math.pi * rc * rc * (z1 - z0)
+    v_region = math.pi * rc * rc * (z1 - z0) / factor
     vs_core = solid_in_region(x, y, z, r, rc, z0, z1)
     vs_all = float(np.sum(4.0 / 3.0 * np.pi * r**3))
     return {
         "surface_z_m": zs,
         "porosity_core": 1.0 - vs_core / v_region,
-        "porosity_bulk": 1.0 - vs_all / (math.pi * Rc * Rc * zs),
+        "porosity_bulk": 1.0 - vs_all / (math.pi * Rc * Rc * zs / factor),
         "core_region": {"radius_m": rc, "z_min_m": z0, "z_max_m": z1, "margin_m": m},
         "particles_in_core": int(np.sum((np.hypot(x, y) < rc) & (z > z0) & (z < z1))),
     }

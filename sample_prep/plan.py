@@ -27,6 +27,13 @@ sites at least a_c/2 outside it, so no grain straddles the interface at the
 start, and one radius factor s0 for both (the expansion grows every radius by
 the same factor). The bed's porosity is measured (and tuned) in the fine zone.
 
+Mirror symmetry (issue 30, ``study.symmetry``, burrow/symmetry.py): a half or a
+quarter bed keeps the whole bed's chamber radius, height and grains, but draws
+``particles`` / factor grains and generates them on the lattice cells inside the
+wedge (the lattice shifted by a/2 off each mirror plane, so no grain straddles a
+plane at the start); the bed's expected height and porosity refer to the
+wedge's cross-section pi R^2 / factor.
+
 Timestep: the contact law's rule (:func:`burrow.contact.timestep`): the smallest
 drawn particle (density x density_scaling) against its stiffest contact, a wall
 contact (kn = pi r_min E*, or ks where kn/ks < 1).
@@ -41,6 +48,7 @@ import numpy as np
 
 from burrow import contact as contact_law
 from burrow import psd as psdmod
+from burrow import symmetry as sym
 from burrow.config import ConfigError
 
 #: Shell diameters of the paper's cases (SPEC §1), used only when the
@@ -119,6 +127,8 @@ class Plan:
     zone: np.ndarray | None = None
     #: None (uniform bed) or {"radius_m", "coarse_factor", "coarse_psd", "uniform_particles"}
     refinement: dict | None = None
+    #: study.symmetry: full, half or quarter (the wedge holds 1 / factor of the bed)
+    symmetry: str = sym.DEFAULT
 
     @property
     def measure_radius_m(self) -> float:
@@ -153,7 +163,8 @@ class Plan:
             "r_max_m": self.r_max,
             "timestep_s": self.timestep_s,
             "chamber_shell_diameters": 2 * self.chamber_radius_m / self.shell_diameter_m,
-        } | self.refinement_summary()
+        } | self.refinement_summary() | (
+            {"symmetry_factor": sym.factor(self.symmetry)} if self.symmetry != sym.DEFAULT else {})
 
     def refinement_summary(self) -> dict:
         """The zones of a refined bed (empty for a uniform one)."""
@@ -174,10 +185,18 @@ def _err(key: str, value, allowed: str) -> ConfigError:
     return ConfigError(f"invalid setting sample.{key}: {value!r} (allowed: {allowed})")
 
 
+def wedge_count(cfg: dict) -> int:
+    """The grains of the simulated part: ``sample.particles`` / the symmetry's factor."""
+    return max(1, int(round(int(cfg["sample"]["particles"]) / sym.factor(sym.mode_of(cfg)))))
+
+
 def geometry(cfg: dict, solid_volume_m3: float, d_max_m: float) -> dict:
-    """Chamber and lattice from settings (shared by the config check and :func:`make_plan`)."""
+    """Chamber and lattice from settings (shared by the config check and :func:`make_plan`);
+    ``solid_volume_m3`` is that of the simulated part (the wedge in a cut domain)."""
     s = cfg["sample"]
-    n = int(s["particles"])
+    mode = sym.mode_of(cfg)
+    k = sym.factor(mode)
+    n = wedge_count(cfg)
     por = float(s["porosity"])
     if not 0.3 < por < 0.6:
         raise _err("porosity", por, "range (0.3, 0.6)")
@@ -189,15 +208,15 @@ def geometry(cfg: dict, solid_volume_m3: float, d_max_m: float) -> dict:
     w_shell, l_pen, _ = penetrator_size(cfg)
     v_bed = solid_volume_m3 / (1.0 - por)
     if s.get("chamber_diameter_m") is None:
-        k = float(s["bed_height_to_diameter"])
-        D = (4.0 * v_bed / (math.pi * k)) ** (1.0 / 3.0)
+        hd = float(s["bed_height_to_diameter"])
+        D = (4.0 * v_bed * k / (math.pi * hd)) ** (1.0 / 3.0)
     else:
         D = float(s["chamber_diameter_m"])
     if not D > w_shell:
         raise _err("chamber_diameter_m", D, f"> the largest shell diameter {w_shell} m")
     R = D / 2.0
     r_max = d_max_m / 2.0
-    h_bed = v_bed / (math.pi * R * R)
+    h_bed = v_bed / (math.pi * R * R / k)
     # generation lattice: spacing a such that the full-size particles would fill the
     # chamber up to the lattice's top at expansion_porosity; sites a/2 from every
     # wall, so the reduced particles (diameter <= 0.95 a) touch nothing at the start
@@ -205,7 +224,7 @@ def geometry(cfg: dict, solid_volume_m3: float, d_max_m: float) -> dict:
     a = (solid_volume_m3 / ((1.0 - n_gen) * n)) ** (1.0 / 3.0)
     if not R > d_max_m:
         raise _err("chamber_diameter_m", D, f"> the largest particle diameter {d_max_m:.4g} m")
-    lattice_xy = _lattice_xy(a, 0.0, R)
+    lattice_xy = _lattice_xy(a, 0.0, R, mode)
     per_layer = len(lattice_xy)
     if per_layer < 1:
         raise _err("chamber_diameter_m", D, "wide enough for one lattice site per layer")
@@ -232,15 +251,19 @@ def geometry(cfg: dict, solid_volume_m3: float, d_max_m: float) -> dict:
             "shell_diameter_m": w_shell, "penetrator_length_m": l_pen}
 
 
-def _lattice_xy(a: float, r_in: float, r_out: float) -> np.ndarray:
+def _lattice_xy(a: float, r_in: float, r_out: float, mode: str = sym.DEFAULT) -> np.ndarray:
     """(x, y) of a square lattice of spacing a whose cells lie in the annulus
-    r_in + a/2 <= rho <= r_out - a/2 (r_in = 0: the disc rho <= r_out - a/2)."""
+    r_in + a/2 <= rho <= r_out - a/2 (r_in = 0: the disc rho <= r_out - a/2);
+    in a cut domain only the cells inside the wedge (shifted a/2 off each mirror plane)."""
     r_lat = r_out - 0.5 * a
     m = int(math.ceil(r_lat / a)) + 1
     g = np.arange(-m, m + 1) * a
-    X, Y = np.meshgrid(g, g, indexing="ij")
+    mx, my = sym.planes(mode)
+    gx = g + 0.5 * a if mx else g
+    gy = g + 0.5 * a if my else g
+    X, Y = np.meshgrid(gx, gy, indexing="ij")
     rr = X**2 + Y**2
-    inside = rr <= r_lat**2
+    inside = (rr <= r_lat**2) & sym.in_wedge(X, Y, mode, 0.5 * a * (1 - 1e-9))
     if r_in > 0:
         inside &= rr >= (r_in + 0.5 * a) ** 2
     return np.column_stack([X[inside], Y[inside]])
@@ -300,7 +323,7 @@ def check_settings(cfg: dict) -> None:
         p = psdmod.scaled(s["psd_scale_factor"], s["truncate_below_mm"])
     except ValueError as e:
         raise ConfigError(str(e)) from None
-    vs = int(s["particles"]) * psdmod.mean_volume_m3(p)
+    vs = wedge_count(cfg) * psdmod.mean_volume_m3(p)
     geo = geometry(cfg, vs, p.d_max_mm * 1e-3)
     ref = _refinement_settings(s)
     if ref is not None:
@@ -317,7 +340,8 @@ def make_plan(cfg: dict) -> Plan:
     contact = contact_parameters(cfg)
     p = psdmod.scaled(s["psd_scale_factor"], s["truncate_below_mm"])
     rng = np.random.default_rng(int(s["seed"]))
-    n = int(s["particles"])
+    mode = sym.mode_of(cfg)
+    n = wedge_count(cfg)
     diam = psdmod.sample_diameters(p, n, rng)
     vs = float(np.sum(np.pi / 6.0 * diam**3))
     geo = geometry(cfg, vs, float(diam.max()))
@@ -328,7 +352,7 @@ def make_plan(cfg: dict) -> Plan:
         s0 = min(1.0, 0.95 * a / float(diam.max()))
         sites, _ = _place(rng, diam, geo["lattice_xy"], a, s0, 0.0, R)
     else:
-        diam, sites, zone, h_gen, s0, refinement = _refined_bed(s, rng, diam, vs, geo, ref)
+        diam, sites, zone, h_gen, s0, refinement = _refined_bed(s, rng, diam, vs, geo, ref, mode)
     H = geo["H"]
     if h_gen > H:
         if s.get("chamber_height_m") is not None:
@@ -354,12 +378,12 @@ def make_plan(cfg: dict) -> Plan:
         timestep_s=dt, density_kg_m3=rho, gravity_deck_m_s2=float(s["gravity_m_s2"]) / float(s["density_scaling"]),
         skin_m=float(s["skin_d50"]) * d50, shell_diameter_m=geo["shell_diameter_m"],
         penetrator_length_m=geo["penetrator_length_m"], penetrator_source=penetrator_size(cfg)[2], warnings=warn,
-        zone=zone, refinement=refinement,
+        zone=zone, refinement=refinement, symmetry=mode,
     )
 
 
 def _refined_bed(s: dict, rng: np.random.Generator, diam: np.ndarray, vs: float, geo: dict,
-                 ref: tuple[float, float]):
+                 ref: tuple[float, float], mode: str = sym.DEFAULT):
     """The two zones of a refined bed from the uniform bed's draw ``diam``.
 
     Fine zone: the first n (R_f/R)^2 grains of the uniform draw (a random subset,
@@ -378,7 +402,7 @@ def _refined_bed(s: dict, rng: np.random.Generator, diam: np.ndarray, vs: float,
     _check_refinement_radius(r_f, R, a_f, a_c)
     # one radius factor for both zones: the expansion grows every radius alike
     s0 = min(1.0, 0.95 * a_f / float(fine.max()), 0.95 * a_c / float(coarse.max()))
-    xy_f, xy_c = _lattice_xy(a_f, 0.0, r_f), _lattice_xy(a_c, r_f, R)
+    xy_f, xy_c = _lattice_xy(a_f, 0.0, r_f, mode), _lattice_xy(a_c, r_f, R, mode)
     sites_f, h_f = _place(rng, fine, xy_f, a_f, s0, 0.0, r_f)
     sites_c, h_c = _place(rng, coarse, xy_c, a_c, s0, r_f, R)
     zone = np.concatenate([np.zeros(fine.size, np.int8), np.ones(coarse.size, np.int8)])

@@ -52,6 +52,7 @@ import numpy as np
 from burrow import REPO
 from burrow import config as burrow_config
 from burrow import liggghts
+from burrow import symmetry as sym
 from sample_prep import measure
 from sample_prep.plan import Plan, make_plan, penetrator_size, write_data_file
 from sample_prep.report import (cost_report, hand_on, history_report, measure_bed, psd_figure, psd_report,
@@ -88,7 +89,7 @@ def _common_vars(plan: Plan) -> dict:
         "kratio": c["kratio_kn_over_ks"],
         "mu_r": c["rolling_friction"],
         "rolling": c["rolling_model"],
-    }
+    } | sym.deck_variables(plan.symmetry)
 
 
 def _time_scale(plan: Plan) -> float:
@@ -244,7 +245,7 @@ def run_deposit(plan: Plan, mu_deg: float, expand_restart: Path, rundir: Path, b
               binary, ranks, log, extra_files={"expand.restart": expand_restart})
     atoms, _ = measure.read_dump(rundir / "deposit.dump")
     por = measure.porosities(atoms, plan.measure_radius_m, plan.d50_m, float(s["core_margin_d50"]),
-                              plan.chamber_radius_m)
+                              plan.chamber_radius_m, sym.factor(plan.symmetry))
     text = (rundir / "log.liggghts").read_text(errors="replace")
     m = re.search(r"DEPOSITION_DONE t ([-+0-9.eE]+) ratio ([-+0-9.eE]+)", text)
     res = {
@@ -371,6 +372,8 @@ def fingerprint(cfg: dict) -> str:
     sample = {k: v for k, v in (cfg.get("sample") or {}).items() if k not in _RUN_CONTROL}
     h.update(json.dumps({"sample": sample, "contact": cfg.get("contact")}, sort_keys=True, default=str).encode())
     h.update(json.dumps(penetrator_size(cfg)).encode())
+    if sym.mode_of(cfg) != sym.DEFAULT:  # a whole bed's fingerprint as before
+        h.update(json.dumps(sym.record(sym.mode_of(cfg))).encode())
     for f in (DECK_EXPAND, DECK_DEPOSIT, DECK_EQUILIBRATE, REPO / "sample_prep" / "prepare.py",
               REPO / "sample_prep" / "plan.py", REPO / "sample_prep" / "measure.py",
               REPO / "sample_prep" / "report.py", REPO / "burrow" / "psd.py"):

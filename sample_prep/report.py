@@ -13,6 +13,7 @@ import numpy as np
 
 from burrow import liggghts
 from burrow import psd as psdmod
+from burrow import symmetry as sym
 from sample_prep import measure
 from sample_prep.plan import Plan
 
@@ -73,7 +74,7 @@ def measure_bed(plan: Plan, eq_dir: Path) -> dict:
     atoms, _ = measure.read_dump(eq_dir / "bed.dump")
     local, _ = measure.read_dump(eq_dir / "contacts.dump")
     por = measure.porosities(atoms, plan.measure_radius_m, plan.d50_m, float(s["core_margin_d50"]),
-                              plan.chamber_radius_m)
+                              plan.chamber_radius_m, sym.factor(plan.symmetry))
     cr = por["core_region"]
     rho_xy = np.hypot(atoms["x"], atoms["y"])
     core = (rho_xy < cr["radius_m"]) & (atoms["z"] > cr["z_min_m"]) & (atoms["z"] < cr["z_max_m"])
@@ -229,7 +230,9 @@ def study_interface_report(plan: Plan, surface_z_m: float) -> dict:
         "normal_damping_ratio": c["normal_damping_ratio"],
         "shear_damping_ratio": c["shear_damping_ratio"],
         "pair_style": f"gran model pfc/linear tangential history rolling_friction {c['rolling_model']}",
-    }
+    } | sym.record(plan.symmetry) | ({"mirror_walls": "primitive: fix wall_mx ... xplane 0 and/or fix wall_my ... "
+                                     "yplane 0 (type 2, model pfc/linear tangential off rolling_friction off: "
+                                     "frictionless, no rolling resistance)"} if sym.factor(plan.symmetry) > 1 else {})
 
 
 def history_report(plan: Plan, best: dict, trials: list, bed: dict) -> dict:

@@ -41,6 +41,8 @@ SHELL, FOOT = 0, 1   # mesh index in the wall/gran `meshes` list
 CSV_COLUMNS = list(forces_format.REQUIRED)
 # bookkeeping columns after them: the step and the number of shell contacts
 BOOKKEEPING = ["step", "shell_contacts"]
+# a cut domain's raw sums on the part-penetrator (after BOOKKEEPING; forces_table)
+RAW_SUM_COLUMNS = ["foot_force_part_N", "shell_force_part_N", "expansion_force_part_N"]
 
 
 def read_raw(path: str | Path) -> np.ndarray:
@@ -155,11 +157,17 @@ class Kinematics:
     opening_rate_m_s: float = 0.0   # radius growth rate during this stage
     opened_dr_m: float = 0.0     # radius increment already made before this stage
     tip_depth0_m: float | None = None   # penetration: tip depth below the surface at time 0
+    symmetry_factor: int = 1     # a cut domain's (burrow/symmetry.py): the part's sums x this = the whole's
 
 
 def forces_table(raw: np.ndarray, walls: dict[int, np.ndarray], shell_normals: np.ndarray,
                  kin: Kinematics) -> tuple[list[str], np.ndarray]:
-    """The forces.csv columns and rows."""
+    """The forces.csv columns and rows.
+
+    In a cut domain (``kin.symmetry_factor`` k > 1) the foot, shell and expansion
+    forces (and q_c) are the part-penetrator's sums x k, in the same columns; the
+    raw sums follow the bookkeeping columns (RAW_SUM_COLUMNS). Lateral forces and
+    moments cancel by the mirror symmetry and are not in forces.csv."""
     area = math.pi * (0.5 * kin.w3_m) ** 2
     steps = raw[:, 0].astype(int)
     t = raw[:, 1]
@@ -176,8 +184,11 @@ def forces_table(raw: np.ndarray, walls: dict[int, np.ndarray], shell_normals: n
     # acted; F_exp (normal parts) is not affected (tests check both)
     foot = np.array([vertical_on_mesh(walls[s], FOOT) if s in walls else np.nan for s in steps])
     shell = np.array([vertical_on_mesh(walls[s], SHELL) if s in walls else np.nan for s in steps])
-    qc = foot / area / 1000.0
     fexp = np.array([expansion_force(walls[s], shell_normals) if s in walls else np.nan for s in steps])
+    k = int(kin.symmetry_factor)
+    raw_sums = [foot, shell, fexp]
+    foot, shell, fexp = k * foot, k * shell, k * fexp
+    qc = foot / area / 1000.0
     ncont = np.array([int(np.sum(walls[s][:, 6] == SHELL)) if s in walls and walls[s].size else 0 for s in steps])
     by_name = {"time_s": t, "displacement_m": disp, "diameter_increment": dinc, "foot_force_N": foot,
                "tip_resistance_kPa": qc, "shell_force_N": shell, "expansion_force_N": fexp}
@@ -187,6 +198,9 @@ def forces_table(raw: np.ndarray, walls: dict[int, np.ndarray], shell_normals: n
     data = [by_name[c] for c in cols]
     cols += BOOKKEEPING
     data += [steps.astype(float), ncont.astype(float)]
+    if k > 1:
+        cols += RAW_SUM_COLUMNS
+        data += raw_sums
     return cols, np.column_stack(data)
 
 

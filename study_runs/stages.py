@@ -30,6 +30,7 @@ from burrow import REPO
 from burrow import contact
 from burrow import inertial
 from burrow import liggghts
+from burrow import symmetry
 from burrow.config import ConfigError
 
 from . import forces as F
@@ -219,6 +220,8 @@ def common_variables(cfg: dict, report: dict, dt: float, t_out: float) -> dict:
         "t_out": t_out, "t_restart": float(out["restart_interval_s"]),
         "n_frames": int(out["frames"]), "thermo_every": float(out["thermo_interval_s"]),
         "shell_stl": "shell.stl", "foot_stl": "foot.stl",
+        # the mirror planes of a cut domain (none for the whole chamber)
+        **symmetry.deck_variables(symmetry.check_bed(cfg, report)),
     }
 
 
@@ -321,6 +324,14 @@ def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
     dt, dt0, n_out = _output_timing(cfg, report)
     b = _bed(cfg, stage, report, sample_dir, rundir, profile)
     dur, own, extra, kin, meta = _STAGE_PLANS[stage](b, duration_s, no_particles)
+    mode = symmetry.check_bed(cfg, report)
+    for part, path in meshes.items():
+        got = symmetry.mode_of_points(G.read_stl(path))
+        if got != mode:
+            raise ConfigError(f"invalid setting study.symmetry: {mode!r}, but {path} is the {part} of a "
+                              f"{got!r} domain (make the meshes again with study.symmetry={mode})")
+    kin.symmetry_factor = symmetry.factor(mode)
+    meta.update(symmetry.record(mode))
     _whole(dur, float(cfg["output"]["force_interval_s"]), f"the {stage} duration", f"{stage}.duration_s")
     variables = {**common_variables(cfg, report, dt, float(cfg["output"]["force_interval_s"])), **own}
     extra = {"shell.stl": meshes["shell"], "foot.stl": meshes["foot"], **extra}

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from burrow import symmetry as sym
 from burrow.liggghts import atomic_write_text
 from meshes import generate
 from meshes.profile import MM, Penetrator
@@ -87,7 +88,8 @@ def check_shape(p: Penetrator, stl: dict, deviation_limit_m: float, max_volume_e
     for part in PARTS:
         tri = read_stl(stl[part])
         exact = p.shell_volume() if part == "shell" else p.foot_volume()
-        vol = triangles_volume(tri)
+        # a cut domain's part (burrow/symmetry.py): its volume x the factor is the whole's
+        vol = triangles_volume(tri) * sym.factor(sym.mode_of_points(tri))
         err = 100.0 * (vol - exact) / exact
         dev = deviation(p, part, tri)
         if not math.isfinite(err) or abs(err) > vlim:

@@ -41,6 +41,20 @@ properties:
           study.mass_scaling > 1 that puts a driven stage (penetration, opening, uplift) above it is
           refused before anything runs. Unscaled kinematics above it are run as set (they are the
           experiment's) and reported in summary.csv. 1e-2 = the edge of the quasi-static regime.
+      symmetry:
+        type: string
+        enum: [full, half, quarter]
+        default: full
+        description: >-
+          Which part of the chamber is simulated (issue 30; burrow/symmetry.py): full = the whole;
+          half = y >= 0 behind one mirror plane y = 0; quarter = x >= 0, y >= 0 between the mirror
+          planes x = 0 and y = 0. The planes are frictionless walls without rolling resistance; the
+          chamber's radius and the bed's depth stay the scale's, only the angle changes, so the
+          wedge holds 1 / factor (2 or 4) of the grains and the meshes are cut on the planes. Every
+          stage follows it (meshes, bed, Sets 1 and 2, cycle, sweep); forces on the part-penetrator
+          are multiplied by the factor into forces.csv (raw sums and factor beside them), and a
+          non-full study writes under {results_root}/{scale}-{symmetry}. full until
+          benchmarks/bench_symmetry.py has validated a cut domain.
   penetration:
     type: object
     default: {}
