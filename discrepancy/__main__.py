@@ -50,6 +50,12 @@ def _write_csv(df: pd.DataFrame, out: str) -> None:
     os.replace(part, out)
 
 
+def _chain_start(out_dir, t0: float) -> float:
+    """When the Snakemake chain of this report began (its state.json, the first output), for the budget."""
+    p = Path(out_dir) / "state.json"
+    return min(p.stat().st_mtime, t0) if p.exists() else t0
+
+
 def main(argv=None) -> int:
     from . import workflow as W
 
@@ -65,7 +71,7 @@ def main(argv=None) -> int:
         q.add_argument("--dcfg", default=None)
         if name != "verify":
             q.add_argument("--measured", required=True)
-        if name in ("state", "design", "fit", "verify", "all"):
+        if name in ("state", "design", "fit", "verify", "report", "all"):
             q.add_argument("--workers", type=int, default=None)
             q.add_argument("--engine", default=None)
         if name in ("design", "fit", "verify", "report"):
@@ -138,6 +144,9 @@ def main(argv=None) -> int:
         rep = W.verdict(meas, tests, runs, fitres, verify, dcfg)
         rep["measured"] = a.measured
         rep["state"] = spec_state
+        rep, verify = W.escalate_report(rep, meas, tests, verify, a.measured, dcfg, a.out_dir,
+                                        W.DemModel.from_config(dcfg), a.workers or dcfg["workers"],
+                                        _chain_start(a.out_dir, t0))
         write_report(rep, meas, verify, a.out_dir)
         print(f"named effect: {rep['named_effect']}; gap {rep['gap_before']:.4f} -> {rep['gap_after']:.4f}")
     elif a.step == "all":

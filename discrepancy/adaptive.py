@@ -145,7 +145,7 @@ def fit_adaptive(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, dcfg: 
         nxt = extend_design(res, d)
         if nxt is None:
             break
-        jobs = [j for g in design(nxt, tests.values()).values() for j in g if _run_key(j) not in done]
+        jobs = [j for g in design(dict(nxt, detection=None), tests.values()).values() for j in g if _run_key(j) not in done]
         if jobs:
             t = runs_table(jobs, model.run_many(jobs, workers))
             t["run"] += 100000 * (k + 1)  # (group, run) stays unique across rounds

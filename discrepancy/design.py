@@ -67,6 +67,10 @@ def design(dcfg: dict, sigma3s) -> dict[str, list[dict]]:
             j["seed"] = int(s)
             seeds.append(j)
     groups["seeds"] = seeds
+    if (dcfg.get("detection") or {}).get("seeds"):
+        # each candidate's levels at more packings: its detection limit (discrepancy.limits)
+        groups["limits"] = [dict(j, group="limits", seed=int(s)) for name in dcfg["candidates"]
+                            for j in groups[name] if abs(j["u"]) < 1e-12 for s in dcfg["detection"]["seeds"]]
     return groups
 
 

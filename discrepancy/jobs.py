@@ -53,10 +53,10 @@ def discrepancy_verify(input, output, params, threads, **_):
           "--workers", verify_workers(threads, params.engine), "--out", output[0]])
 
 
-def discrepancy_report(input, output, params, **_):
+def discrepancy_report(input, output, params, threads, **_):
     _cli(["report", "--measured", input.measured, "--runs", *input.runs, "--fit", input.fit,
-          "--verify", input.verify, "--state", input.state, "--dcfg", params.dcfg,
-          "--out-dir", Path(output.json).parent])
+          "--verify", input.verify, "--state", input.state, "--dcfg", params.dcfg, "--engine", params.engine,
+          "--workers", verify_workers(threads, params.engine), "--out-dir", Path(output.json).parent])
 
 
 if __name__ == "__main__" and "snakemake" in globals():

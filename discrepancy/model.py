@@ -22,9 +22,17 @@ class DemModel:
     def from_config(cls, dcfg: dict) -> "DemModel":
         """The model of a ``discrepancy`` section: its preset in its specimen cell, its cache."""
         preset = dcfg["preset"]
-        if dcfg.get("cell", "walled") != "walled":
-            preset = {"base": preset, "cell": dcfg["cell"]}
+        if dcfg.get("cell", "walled") != "walled" or dcfg.get("particles"):
+            preset = {"base": preset, "cell": dcfg.get("cell", "walled")}
+            if dcfg.get("particles"):
+                preset["particles"] = int(dcfg["particles"])
         return cls(preset, dcfg["cache_root"])
+
+    def at_particles(self, n: int) -> "DemModel":
+        """The same model (engine or stand-in, cell, cache) on a specimen of ``n`` grains."""
+        preset = dict(self.preset) if isinstance(self.preset, dict) else {"base": self.preset}
+        preset["particles"] = int(n)
+        return DemModel(preset, self.cache_root, self.simulate)
 
     def run(self, params: dict, sigma3_kPa: float, seed: int) -> pd.DataFrame:
         kw = {"preset": self.preset, "seed": int(seed)}
@@ -62,6 +70,14 @@ class DemModel:
     def run_many(self, jobs: list[dict], workers: int = 1) -> list[pd.DataFrame]:
         """Run jobs (dicts with params, sigma3_kPa, seed) on ``workers`` threads."""
         return self._map(self.run, jobs, workers)
+
+
+def particles_of(dcfg: dict) -> int:
+    """The specimen's particle count: discrepancy.particles, or its preset's."""
+    if dcfg.get("particles"):
+        return int(dcfg["particles"])
+    from burrow.triaxial.settings import resolve_preset
+    return int(resolve_preset(dcfg["preset"])["particles"])
 
 
 def curve_of(df: pd.DataFrame, s3: float) -> pd.DataFrame:

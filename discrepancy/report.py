@@ -98,6 +98,9 @@ def markdown(rep: dict) -> str:
     L = []
     named = rep["named_effect"]
     L.append(f"# Missing-effect report: {Path(rep.get('measured', '')).name}\n")
+    if rep.get("verdict_line"):
+        L.append(f"**{rep['verdict_line']}**" + (f" (at {rep['particles']} grains, {rep.get('cell', 'walled')} cell)"
+                                                 if rep.get("particles") else "") + "\n")
     L.append(f"**Named effect: `{named}`**" + (f" with {_fmt_params(rep['parameters'])}" if named != "none" else ""))
     L.append("")
     L.append(f"- gap before (baseline, DEM at its fitted E*): **{rep['gap_before']:.4f}**; "
@@ -163,6 +166,8 @@ def markdown(rep: dict) -> str:
              f"{rep['baseline_score_dem']:.1f} | {'yes' if b['at_bound'] else ''} |")
     L.append("")
     L += consistent_section(rep)
+    L += limits_section(rep)
+    L += rungs_section(rep)
     by_seed = rep.get("gaps_by_seed") or {}
     if rep.get("verify_seeds") and by_seed:
         seeds = rep["verify_seeds"]
@@ -257,6 +262,61 @@ def consistent_section(rep: dict) -> list[str]:
                  f"{'' if par is None else ('yes' if c[par]['includes_off'] else 'no')} | "
                  f"{format_range(c['effective_modulus_Pa'])} | {c['gap_min']:.4f} | {c['floor']:.4f}{own} | "
                  f"{c['gap_limit']:.4f} |")
+    L.append("")
+    return L
+
+
+def limits_section(rep: dict) -> list[str]:
+    """The detection limits (discrepancy.limits) and the candidates still in play."""
+    lim = (rep.get("detection_limits") or {}).get("candidates") or {}
+    if not lim:
+        return []
+    halve = rep.get("grains_to_halve_limit") or {}
+    dl = rep["detection_limits"]
+    L = ["## Detection limits\n",
+         f"At {rep.get('particles')} grains ({rep.get('cell', 'walled')} cell), sigma3 "
+         f"{', '.join(format(s, 'g') for s in dl['stresses'])} kPa: the smallest change of each candidate's "
+         f"parameter whose signature (RMS difference of its mean curves from the baseline's, the channel that shows "
+         f"it best) is {dl['snr_target']:g} x one packing's noise (baseline over {dl['baseline_packings']} packings). "
+         "\"beyond\": the design's levels never reach it (the largest ratio reached in brackets). Grains to halve "
+         "it: noise ~ N^-a, a measured in this cell (discrepancy/noise_vs_particles.csv).\n",
+         "| candidate | baseline value | limit below | limit above | packings per level | exponent a | grains to halve |",
+         "|---|---|---|---|---|---|---|"]
+
+    def side(c, k):
+        v = c.get(k)
+        if v is None:
+            return "-"
+        if v["theta"] is None:
+            return f"beyond {v['largest_level']:.4g} ({v['max_snr']:.2f} x)"
+        return f"{v['theta']:.4g} ({v['change']:+.3g})"
+    for name, c in lim.items():
+        h = halve.get(name, {})
+        a = h.get("exponent")
+        L.append(f"| `{name}` | {c['parameter']} {c['theta_off']:.4g} | {side(c, 'below')} | {side(c, 'above')} | "
+                 f"{', '.join(map(str, c['packings_per_level']))} | {'' if a is None else format(a, '.2f') + ' (' + h['channel'] + ')'} | "
+                 f"{'' if h.get('particles') is None else h['particles']} |")
+    L.append("")
+    if rep.get("in_play"):
+        L.append("Still in play (consistent beyond the limit): " + "; ".join(
+            f"`{p['candidate']}` {p['parameter']} {p['range_text']}" for p in rep["in_play"]) + "\n")
+    return L
+
+
+def rungs_section(rep: dict) -> list[str]:
+    """The escalation's rungs: each one's verdict and gaps."""
+    rungs = rep.get("rungs") or []
+    if not rungs:
+        return []
+    esc = rep.get("escalation") or {}
+    L = ["## Escalation\n", f"Stopped: {esc.get('stopped', '')}; ladder {esc.get('ladder')}, budget "
+         f"{esc.get('budget_min')} min, {esc.get('wall_s', 0.0) / 60:.1f} min in all.\n",
+         "| particles | candidates | verdict | in play | gap before | best candidate: gap (DEM) | floor | wall (s) |",
+         "|---|---|---|---|---|---|---|---|"]
+    for r in rungs:
+        L.append(f"| {r['particles']} | {', '.join(r['candidates'])} | {r['verdict']} | {', '.join(r['in_play']) or '-'} | "
+                 f"{r['gap_before']:.4f} | {r['best_candidate']}: {r['best_candidate_gap_dem']:.4f} | {r['floor']:.4f} | "
+                 f"{r['wall_s']:.0f} |")
     L.append("")
     return L
 

@@ -191,7 +191,7 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
             return dem_score[b["name"]] - dem_score[a["name"]]
         return b["score"] - a["score"]
 
-    return {
+    rep = {
         "named_effect": named,
         "parameters": {} if named == "none" else best["parameters"],
         "gap_before": before["gap"],
@@ -243,6 +243,16 @@ def verdict(measured: pd.DataFrame, tests: dict, runs: pd.DataFrame, fitres: dic
         "sigma3_spread": measured.attrs.get("sigma3_spread", {}),
         "grid_top_strain": prob.top,
     }
+    # the three verdicts: named, none (every candidate excluded beyond its detection limit), cannot tell
+    from .escalation import decide
+    from .limits import detection_limits, grains_to_halve
+    from .model import particles_of
+
+    rep["detection_limits"] = detection_limits(runs, dcfg)
+    rep["particles"], rep["cell"] = particles_of(dcfg), dcfg.get("cell", "walled")
+    rep["grains_to_halve_limit"] = grains_to_halve(rep["detection_limits"], rep["particles"], rep["cell"])
+    rep.update(decide(rep))
+    return rep
 
 
 def _consistent_all(fitres: dict, evals: dict) -> dict:

@@ -34,14 +34,21 @@ once by :func:`run_all`):
    but no single effect of the library closes it. ``consistent_ranges`` says
    what the data cannot exclude: per single effect, the values of its
    parameter and of E* that fit within the noise of its best fit
-   (:func:`discrepancy.ranges.consistent_ranges`).
+   (:func:`discrepancy.ranges.consistent_ranges`). ``verdict`` is one of three:
+   the named effect, ``none`` (every candidate excluded beyond its detection
+   limit, :mod:`discrepancy.limits`) or ``cannot tell``.
+5. :func:`discrepancy.escalation.escalate` -- on ``cannot tell``, the candidates
+   still in play and the baseline on the next larger specimen of
+   ``discrepancy.ladder``, within ``discrepancy.budget_min``.
 """
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import pandas as pd
 
+from . import escalation as esc
 from . import state as state_mod
 from .adaptive import fit_adaptive
 from .design import design, run_group
@@ -52,14 +59,16 @@ from .verification import verify_jobs
 
 #: the steps, importable from here (the rules' jobs call them one a job, discrepancy/__main__.py)
 __all__ = ["DemModel", "load_measured", "design", "run_group", "fit_adaptive", "verify_jobs", "verdict",
-           "run_all"]
+           "run_all", "escalate_report"]
 
 
 def run_all(measured_path, dcfg: dict, out_dir, model: DemModel | None = None,
-            workers: int | None = None) -> dict:
-    """Every step in one process (the rules do the same, one step a job)."""
+            workers: int | None = None, escalate: bool = True) -> dict:
+    """Every step in one process (the rules do the same, one step a job); with ``escalate``,
+    the rungs of the escalation in ``rungs/<N>/`` (discrepancy.escalation)."""
     from . import report as R
 
+    t0 = time.time()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     workers = int(workers or dcfg["workers"])
@@ -77,5 +86,32 @@ def run_all(measured_path, dcfg: dict, out_dir, model: DemModel | None = None,
     rep = verdict(meas, tests, runs, fitres, verify, dcfg)
     rep["measured"] = str(measured_path)
     rep["state"] = spec_state
+    if escalate:
+        rep, verify = escalate_report(rep, meas, tests, verify, measured_path, dcfg, out, model, workers, t0)
     R.write_report(rep, meas, verify, out)
+    if not escalate:
+        rep["_verify"] = verify
     return rep
+
+
+def escalate_report(rep: dict, meas: pd.DataFrame, tests: dict, verify: pd.DataFrame, measured_path, dcfg: dict,
+                    out_dir, model: DemModel, workers: int, t0: float) -> tuple[dict, pd.DataFrame]:
+    """The escalation of a report (discrepancy.escalation.escalate): on `cannot tell`, the rungs of
+    the ladder, each the whole workflow in ``rungs/<N>/`` (the first rung's report there too).
+    Returns the last rung's report, with every rung's verdict and gaps, and its verification runs."""
+    from . import report as R
+
+    out = Path(out_dir)
+    verifies = {rep["particles"]: verify}
+    if rep["verdict"] == esc.CANNOT and dcfg.get("escalate", True) and esc.ladder_above(dcfg, rep["particles"]):
+        R.write_report(rep, meas, verify, out / "rungs" / str(rep["particles"]))
+
+    def run_rung(d, n):
+        r = run_all(measured_path, d, out / "rungs" / str(n), model=model.at_particles(n), workers=workers,
+                    escalate=False)
+        verifies[n] = r.pop("_verify")
+        return r
+
+    rep = esc.escalate(rep, run_rung, dcfg, rep["particles"], t0,
+                       lambda d: sum(len(g) for g in design(d, tests.values()).values()))
+    return rep, verifies[rep["rungs"][-1]["particles"]]

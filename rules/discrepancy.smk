@@ -24,7 +24,8 @@ if MEASURED["discrepancy"] is None:
 else:
     DQ_MEASURED, _dq_key = MEASURED["discrepancy"]
     DQ_OUT = f"{ROOT}/discrepancy/{Path(DQ_MEASURED).stem}-{_dq_key}"
-DQ_GROUPS = ["baseline", *DQ["candidates"], "seeds"]
+# "limits": each candidate's levels at discrepancy.detection.seeds (its detection limit)
+DQ_GROUPS = ["baseline", *DQ["candidates"], "seeds", *(["limits"] if DQ["detection"]["seeds"] else [])]
 DQ_JSON = _dq_json.dumps(DQ, sort_keys=True)
 DQ_ENGINE = _dq_json.dumps(CFG["engine"], sort_keys=True)
 
@@ -150,6 +151,9 @@ rule discrepancy_report:
         fit=f"{DQ_OUT}/fit.json",
         verify=f"{DQ_OUT}/verify.csv",
         state=f"{DQ_OUT}/state.json",
+        # on `cannot tell` the report escalates (discrepancy.escalate): DEM runs on larger specimens
+        engine=ENGINE,
+        deck=TRIAXIAL_DECKS,
     output:
         json=f"{DQ_OUT}/report.json",
         md=f"{DQ_OUT}/report.md",
@@ -159,5 +163,7 @@ rule discrepancy_report:
         f"{DQ_OUT}/logs/report.log",
     params:
         dcfg=DQ_JSON,
+        engine=DQ_ENGINE,
+    threads: workflow.cores
     script:
         "../discrepancy/jobs.py"

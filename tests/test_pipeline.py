@@ -50,6 +50,8 @@ SIMULATION_DECKS = {
     "discrepancy_state": {"in.triaxial.liggghts", "in.triaxial_periodic.liggghts"},
     "discrepancy_design": {"in.triaxial.liggghts", "in.triaxial_periodic.liggghts"},
     "discrepancy_verify": {"in.triaxial.liggghts", "in.triaxial_periodic.liggghts"},
+    # on `cannot tell` the report escalates to larger specimens (discrepancy.escalate)
+    "discrepancy_report": {"in.triaxial.liggghts", "in.triaxial_periodic.liggghts"},
     "bench_engine": {"in.bench_bed.liggghts", "in.bench_run.liggghts"},
     "cycle_run": {"in.cycle.liggghts"},
     "sweep_penetration": {"in.penetration.liggghts"},

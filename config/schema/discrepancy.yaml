@@ -378,6 +378,64 @@ properties:
         type: boolean
         default: true
         description: Also run the runner-up at its fitted parameters with DEM (its gap then comes from DEM too).
+      particles:
+        type: [integer, "null"]
+        minimum: 50
+        maximum: 100000
+        default: null
+        description: >-
+          Particles of every DEM run's specimen; null = the preset's (quick 400). The escalation
+          sets it per rung of `ladder`.
+      detection:
+        type: object
+        default: {}
+        additionalProperties: false
+        description: >-
+          Detection limits (discrepancy/limits.py): per candidate, the smallest change of its parameter
+          whose signature (the RMS difference of its mean curves from the baseline's over packings) is
+          `snr` x one packing's noise (the s.d. over packings), at the run's specimen size and cell;
+          cached per preset, cell, particles and stresses under cache_root/limits/.
+        properties:
+          seeds:
+            type: array
+            maxItems: 10
+            items: {type: integer, minimum: 1, maximum: 1000000}
+            default: [2, 3]
+            description: >-
+              Extra packings of each candidate's design levels (E* x 1; the design group `limits`),
+              beside the design seed; [] = the design seed's runs alone (the mean's noise taken off the
+              squared signature, as always). The baseline's packings are the design and noise seeds.
+          snr:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 2.0
+            description: The signature-to-noise ratio that a change must reach to count as detectable.
+      escalate:
+        type: boolean
+        default: true
+        description: >-
+          When the verdict is `cannot tell` (the data fit the baseline and a candidate beyond its
+          detection limit), run the candidates still in play and the baseline again on the next
+          larger specimen of `ladder` and decide again (report: rungs/<N>/, `rungs`).
+      ladder:
+        type: array
+        minItems: 0
+        maxItems: 8
+        items: {type: integer, minimum: 50, maximum: 100000}
+        default: [400, 1200, 4000]
+        description: >-
+          Specimen sizes of the escalation, in particles; the rungs above the run's own size are used.
+          The paper's calibration specimen: add 8498 ([400, 1200, 4000, 8498]).
+      budget_min:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10000
+        default: 45
+        description: >-
+          Wall-time budget of one case, escalation included: the next rung is not started when the time
+          spent plus its estimate (the last rung's wall time x the ratio of particles x the ratio of DEM
+          jobs) exceeds it.
       workers:
         type: integer
         minimum: 1
