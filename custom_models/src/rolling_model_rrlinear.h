@@ -144,14 +144,17 @@ namespace ContactModels
         spin_n = 0.5*(vectorDot3D(omega_i,sidata.en) + vectorDot3D(omega_j,sidata.en));
       }
       const double dphi = spin_rotation ? spin_n*update->dt : 0.0;
+      // the frame's turn this step, once for both rotations below (sin and cos
+      // were each pair's largest single cost: docs/engine/profile.md)
+      const Turn turn(dphi);
 
-      calcRollTorque(r_torque,sidata,reff,wr_roll[0],wr_roll[1],wr_roll[2],dphi);
+      calcRollTorque(r_torque,sidata,reff,wr_roll[0],wr_roll[1],wr_roll[2],turn);
 
       // PFC3D: the stored shear displacement turns with the contact frame too.
       // The tangential model has used it this step; turning it now applies
       // this step's spin before the next increment (first order in dt, as PFC).
       if(spin_rotation && sidata.computeflag && sidata.shearupdate)
-        rotateAboutNormal(&sidata.contact_history[shear_offset], sidata.en, dphi);
+        rotateAboutNormal(&sidata.contact_history[shear_offset], sidata.en, turn);
 
       i_forces.delta_torque[0] -= r_torque[0];
       i_forces.delta_torque[1] -= r_torque[1];
@@ -180,18 +183,25 @@ namespace ContactModels
     bool torsion_torque;
     bool spin_rotation;
 
+    // a turn by the angle phi: its cosine and sine, computed once
+    struct Turn {
+      bool none;
+      double c, s;
+      explicit Turn(const double phi) : none(phi == 0.0), c(none ? 1.0 : cos(phi)), s(none ? 0.0 : sin(phi)) {}
+    };
+
     // v <- v turned by the angle phi about the unit vector n (Rodrigues)
-    static inline void rotateAboutNormal(double * const v, const double * const n, const double phi)
+    static inline void rotateAboutNormal(double * const v, const double * const n, const Turn & turn)
     {
-      if (phi == 0.0) return;
-      const double c = cos(phi), s = sin(phi);
+      if (turn.none) return;
+      const double c = turn.c, s = turn.s;
       const double ndotv = n[0]*v[0] + n[1]*v[1] + n[2]*v[2];
       const double nxv[3] = { n[1]*v[2] - n[2]*v[1], n[2]*v[0] - n[0]*v[2], n[0]*v[1] - n[1]*v[0] };
       for (int k = 0; k < 3; k++)
         v[k] = v[k]*c + nxv[k]*s + n[k]*ndotv*(1.0 - c);
     }
 
-    inline void calcRollTorque(double (&r_torque)[3],const SurfacesIntersectData & sidata,double reff,double wr1,double wr2,double wr3,double dphi) {
+    inline void calcRollTorque(double (&r_torque)[3],const SurfacesIntersectData & sidata,double reff,double wr1,double wr2,double wr3,const Turn & turn) {
 
       double wr_tot[3], dr_torque[3];
 
@@ -245,7 +255,7 @@ namespace ContactModels
         m_old[2] *= keep;
       }
       // PFC3D: then turn it with the contact frame's spin about the normal
-      rotateAboutNormal(m_old, sidata.en, dphi);
+      rotateAboutNormal(m_old, sidata.en, turn);
       r_torque[0] = m_old[0] + dr_torque[0];
       r_torque[1] = m_old[1] + dr_torque[1];
       r_torque[2] = m_old[2] + dr_torque[2];
