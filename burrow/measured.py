@@ -52,7 +52,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import DATA
+from . import DATA, REPO
 
 #: largest accepted (max - min) / median of a test's row-by-row sigma3_kPa
 SIGMA3_MAX_SPREAD = 0.05
@@ -229,6 +229,20 @@ def content_key(path: str | Path, n: int = 10) -> str:
     import hashlib
 
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:n]
+
+
+def calibration_folder(cfg: dict) -> str:
+    """The calibration's output folder: ``{results_root}/calibration`` for the LEAP-2015
+    tests, ``{results_root}/calibration/<stem>-<content key>`` for a
+    ``calibration.measured.file`` (relative to the repository, as calibration.fit reads
+    it), so the fits of two files never share a folder. The calibrate rules write there,
+    and a study run with ``study.contact: calibrated`` reads its calibration.json there."""
+    root = f"{cfg['results_root']}/calibration"
+    file = ((cfg.get("calibration") or {}).get("measured") or {}).get("file")
+    if not file:
+        return root
+    path = Path(file) if Path(file).is_absolute() else REPO / file
+    return f"{root}/{path.stem}-{content_key(path)}"
 
 
 def _read_leap_file(f: Path) -> pd.DataFrame:

@@ -14,6 +14,8 @@
 # schedule single runs: {results_root}/calibration/runs/{key}/params.json ->
 # {"params": {...}, "sigma3_kPa": 100, "preset": "quick", "seed": 1}.
 
+from burrow import measured as _cal_measured
+
 CAL_PRESET = CFG["calibration"]["preset"]
 CAL_READINGS = CFG["calibration"]["kratio_readings"]
 CAL_DIR = f"{ROOT}/calibration"
@@ -21,11 +23,9 @@ CAL_CACHE = f"{CAL_DIR}/cache"
 # the fits' folder: calibration/{preset}/ for the LEAP-2015 tests; a user's file
 # (calibration.measured.file, checked when the workflow loaded) is an input of the fits
 # and keys the folder by its content, calibration/<stem>-<SHA-256 digits>/{preset}/
-if MEASURED["calibration"] is None:
-    CAL_MEASURED, CAL_OUT = [], CAL_DIR
-else:
-    CAL_MEASURED = [MEASURED["calibration"][0]]
-    CAL_OUT = f"{CAL_DIR}/{Path(CAL_MEASURED[0]).stem}-{MEASURED['calibration'][1]}"
+# (burrow.measured.calibration_folder: the study's calibrated contact reads it there too)
+CAL_MEASURED = [] if MEASURED["calibration"] is None else [MEASURED["calibration"][0]]
+CAL_OUT = _cal_measured.calibration_folder(CFG)
 
 
 wildcard_constraints:

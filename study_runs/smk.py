@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from burrow import measured
+
 #: the study's stages, in order (Set 1, then Set 2's burial, opening, uplift)
 STAGES = ("penetration", "burial", "opening", "uplift")
 # files every stage run leaves in its folder (forces.csv is written last)
@@ -22,7 +24,8 @@ def calibration_input(cfg: dict) -> list[str]:
     """The calibration.json a study run reads when ``study.contact`` is calibrated (else none)."""
     if cfg["study"].get("contact", "table1") != "calibrated":
         return []
-    return [f"{cfg['results_root']}/calibration/{cfg['calibration']['preset']}/calibration.json"]
+    # the folder of the calibration's own rules (keyed by calibration.measured.file's content)
+    return [f"{measured.calibration_folder(cfg)}/{cfg['calibration']['preset']}/calibration.json"]
 
 
 def inputs(results: str, engine: str, meshes: str, cfg: dict | None = None) -> dict:

@@ -163,6 +163,13 @@ def test_measured_files_are_inputs_keyed_by_content(tmp_path):
     fits = re.findall(r"^    input: (.*)\n    output: (.*fit_\w+\.json)", p.stdout, re.MULTILINE)
     assert fits and all(str(a) in i for i, _ in fits), fits
     assert all(f"{root}/calibration/tests-{measured_io.content_key(a)}/quick/" in o for _, o in fits), fits
+    # ... where a study run with the calibrated contact reads it
+    assert measured_io.calibration_folder({"results_root": str(root), "calibration": {"measured": {"file": str(a)}}}) \
+        == f"{root}/calibration/tests-{measured_io.content_key(a)}"
+    p = snakemake(root, "-n", "all", "--config", f"set=calibration.measured.file={a} "
+                  "calibration.measured.sigma3_kPa=[100,200] study.contact=calibrated")
+    assert p.returncode == 0, (p.stdout + p.stderr)[-3000:]
+    assert f"{root}/calibration/tests-{measured_io.content_key(a)}/quick/calibration.json" in p.stdout, p.stdout[-3000:]
 
 
 # ------------------------------------------------------------------ settings
