@@ -22,6 +22,11 @@ def check_discrepancy(cfg: dict) -> None:
         raise ConfigError(
             f"invalid setting discrepancy.verify_seeds: {d['verify_seeds']} shares {clash} with discrepancy.seed "
             f"or discrepancy.noise_seeds (allowed: packings that neither the fits nor the noise floor use)")
+    det = (d.get("detection") or {}).get("seeds", [])
+    if d["seed"] in det:
+        raise ConfigError(
+            f"invalid setting discrepancy.detection.seeds: {det} contains discrepancy.seed = {d['seed']} "
+            "(allowed: other packings; the design seed's runs are used beside them)")
     mu = float(d["baseline"]["friction_deg"])
     for off in d["effects"]["friction"]["levels"]:
         if not 0.0 < mu + float(off) <= 60.0:
