@@ -190,9 +190,10 @@ def wedge_count(cfg: dict) -> int:
     return max(1, int(round(int(cfg["sample"]["particles"]) / sym.factor(sym.mode_of(cfg)))))
 
 
-def geometry(cfg: dict, solid_volume_m3: float, d_max_m: float) -> dict:
+def geometry(cfg: dict, solid_volume_m3: float, d_max_m: float, whole_solid_m3: float | None = None) -> dict:
     """Chamber and lattice from settings (shared by the config check and :func:`make_plan`);
-    ``solid_volume_m3`` is that of the simulated part (the wedge in a cut domain)."""
+    ``solid_volume_m3`` is that of the simulated part (the wedge in a cut domain),
+    ``whole_solid_m3`` the whole bed's, which sizes the chamber (default: the part's x factor)."""
     s = cfg["sample"]
     mode = sym.mode_of(cfg)
     k = sym.factor(mode)
@@ -209,14 +210,15 @@ def geometry(cfg: dict, solid_volume_m3: float, d_max_m: float) -> dict:
     v_bed = solid_volume_m3 / (1.0 - por)
     if s.get("chamber_diameter_m") is None:
         hd = float(s["bed_height_to_diameter"])
-        D = (4.0 * v_bed * k / (math.pi * hd)) ** (1.0 / 3.0)
+        v_whole = v_bed * k if whole_solid_m3 is None else whole_solid_m3 / (1.0 - por)
+        D = (4.0 * v_whole / (math.pi * hd)) ** (1.0 / 3.0)
     else:
         D = float(s["chamber_diameter_m"])
     if not D > w_shell:
         raise _err("chamber_diameter_m", D, f"> the largest shell diameter {w_shell} m")
     R = D / 2.0
     r_max = d_max_m / 2.0
-    h_bed = v_bed / (math.pi * R * R / k)
+    h_bed = (v_bed * k if whole_solid_m3 is None else whole_solid_m3 / (1.0 - por)) / (math.pi * R * R)
     # generation lattice: spacing a such that the full-size particles would fill the
     # chamber up to the lattice's top at expansion_porosity; sites a/2 from every
     # wall, so the reduced particles (diameter <= 0.95 a) touch nothing at the start
@@ -342,9 +344,12 @@ def make_plan(cfg: dict) -> Plan:
     rng = np.random.default_rng(int(s["seed"]))
     mode = sym.mode_of(cfg)
     n = wedge_count(cfg)
-    diam = psdmod.sample_diameters(p, n, rng)
+    # a cut domain's grains: the first 1 / factor of the whole bed's draw (the draw has no
+    # order), so its chamber is the whole bed's to the last digit
+    whole = psdmod.sample_diameters(p, int(s["particles"]), rng)
+    diam = whole[:n]
     vs = float(np.sum(np.pi / 6.0 * diam**3))
-    geo = geometry(cfg, vs, float(diam.max()))
+    geo = geometry(cfg, vs, float(whole.max()), float(np.sum(np.pi / 6.0 * whole**3)))
     R, a = geo["R"], geo["a"]
     ref = _refinement_settings(s)
     refinement, zone, h_gen = None, np.zeros(n, dtype=np.int8), geo["h_gen"]
