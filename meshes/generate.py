@@ -23,6 +23,7 @@ import numpy as np
 
 from burrow.config import ConfigError
 
+from . import structured
 from .profile import MM, Penetrator
 
 PARTS = ("shell", "foot")
@@ -37,6 +38,12 @@ DEFAULTS = {
     "min_element_size_mm": 0.05,
     "tip_z_m": 0.0,
 }
+#: how the shell's lateral surface is triangulated (meshes.shell_mesh; meshes/structured.py):
+#: frontal = gmsh's Frontal-Delaunay, near-equilateral triangles of the smaller of the two
+#: chord-rule sizes; structured = a transfinite grid of parallels and meridians, each step
+#: sized on its own (about 4 x fewer triangles on the paper's shells, same deviation limit)
+SHELL_MESHES = ("frontal", "structured")
+DEFAULT_SHELL_MESH = "frontal"
 # the paper's bed: Ottawa F65 x 25, fines cut at 0.15 mm (unscaled)
 PAPER_SMALLEST_RADIUS_MM = 25 * 0.15 / 2
 # a triangle no longer than the smallest grain's diameter (LIGGGHTS bins the
@@ -72,9 +79,13 @@ def settings(meshes_cfg: dict | None, sample_cfg: dict | None = None) -> dict:
     Sizes left None are sized to the grains of ``sample_cfg`` (the scale's
     sample settings), so each scale's meshes are as fine as its grains need."""
     given = dict(meshes_cfg or {})
+    shell_mesh = given.pop("shell_mesh", None) or DEFAULT_SHELL_MESH
+    if shell_mesh not in SHELL_MESHES:
+        raise ConfigError(f"meshes.shell_mesh: must be one of {', '.join(SHELL_MESHES)} (got {shell_mesh!r})")
     unknown = sorted(set(given) - set(DEFAULTS))
     if unknown:
-        raise ConfigError(f"meshes.{unknown[0]}: unknown setting (allowed keys: {', '.join(sorted(DEFAULTS))})")
+        raise ConfigError(f"meshes.{unknown[0]}: unknown setting (allowed keys: "
+                          f"{', '.join(sorted([*DEFAULTS, 'shell_mesh']))})")
     m = dict(DEFAULTS)
     m.update({k: v for k, v in given.items() if v is not None})
     if m["smallest_particle_radius_mm"] is None or m["max_element_size_mm"] is None:
@@ -96,6 +107,7 @@ def settings(meshes_cfg: dict | None, sample_cfg: dict | None = None) -> dict:
         raise ConfigError(
             f"meshes.min_element_size_mm: must be < meshes.max_element_size_mm = "
             f"{m['max_element_size_mm']:g} (got {m['min_element_size_mm']:g})")
+    m["shell_mesh"] = shell_mesh
     return m
 
 
@@ -221,10 +233,14 @@ def _gmsh_mesh(part: _Part, m: dict, size_constant: float, dev: float, sweep: fl
         curves.append(occ.addLine(prev, axis_top))
         curves.append(occ.addLine(axis_top, axis_bottom))
         face = occ.addPlaneSurface([occ.addCurveLoop(curves)])
-        occ.revolve([(2, face)], 0, 0, 0, 0, 0, 1, sweep)
+        structured_shell = part.part == "shell" and m.get("shell_mesh") == "structured"
+        if structured_shell:  # in pieces of at most a quarter turn (four-cornered faces)
+            structured.revolve(occ, face, sweep)
+        else:
+            occ.revolve([(2, face)], 0, 0, 0, 0, 0, 1, sweep)
         occ.synchronize()
         vols = gmsh.model.getEntities(3)
-        if len(vols) != 1:
+        if len(vols) != (structured.pieces(sweep) if structured_shell else 1):
             raise RuntimeError(f"gmsh made {len(vols)} volumes for {part.p.name} {part.part}")
         surfaces = [t for _, t in gmsh.model.getBoundary(vols, oriented=False)]
         if sweep < 2 * math.pi - 1e-12:
@@ -247,6 +263,12 @@ def _gmsh_mesh(part: _Part, m: dict, size_constant: float, dev: float, sweep: fl
                             ("Mesh.MeshSizeMin", hmin), ("Mesh.MeshSizeMax", hmax)):
             gmsh.option.setNumber(name, value)
         gmsh.model.mesh.setSizeCallback(size)
+        if structured_shell:
+            # the deviation limit shared by the two directions (all of it around a straight
+            # profile); the retries' smaller size constant shrinks both steps alike
+            share = (1.0 if part.straight else 0.5) * size_constant / _SIZE_CONSTANT
+            per_piece, steps = structured.counts(part, m, dev, share, sweep)
+            structured.set_transfinite(gmsh, [t for t in surfaces if t not in discs], part, per_piece, steps)
         gmsh.model.mesh.generate(2)
 
         tags, coords, _ = gmsh.model.mesh.getNodes()

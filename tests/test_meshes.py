@@ -403,7 +403,47 @@ def test_bad_case_fails_before_any_file(tmp_path, case, message):
         burrow_config.resolve(raw)
 
 
+# ---------------------------------------------------------------------------
+# the structured shell (meshes.shell_mesh: structured, meshes/structured.py)
+# ---------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def structured(tmp_path_factory) -> Path:
+    """The paper cases and the kinked and smooth profiles with the shell on a transfinite grid."""
+    out = tmp_path_factory.mktemp("structured_meshes")
+    cases = {**copy.deepcopy(PAPER_CASES), **copy.deepcopy(PROFILE_CASES)}
+    mesh_build.build({"cases": cases, "meshes": {"shell_mesh": "structured"}, "sample": PAPER_SAMPLE}, out,
+                     log=lambda m: None)
+    return out
+
+
+@pytest.mark.parametrize("case", [*sorted(PAPER_CASES), *sorted(PROFILE_CASES)])
+def test_structured_shell_meets_the_same_limits_with_fewer_triangles(structured, paper, case):
+    """Same deviation limit and longest edge as the frontal mesh, closed and outward, volume within
+    0.5 % of the exact solid, and on the paper's shells at least 2 x fewer triangles."""
+    dev_mm = 0.02 * PAPER_R_MIN_MM
+    rep = read_report(structured / "mesh_report.csv")[(case, "shell")]
+    assert float(rep["max_deviation_mm"]) <= dev_mm * (1 + 1e-9)
+    assert float(rep["max_edge_mm"]) <= 2 * PAPER_R_MIN_MM * (1 + 1e-6)
+    assert abs(float(rep["volume_error_pct"])) < 0.5
+    check_closed_outward(structured / f"{case}_shell.stl", read_profile(structured / f"{case}_profile.csv")["shell"])
+    nodes, tris, _ = read_stl(structured / f"{case}_shell.stl")
+    # from the file: every lateral node (between the closing discs' planes) on the profile
+    prof = read_profile(structured / f"{case}_profile.csv")["shell"]
+    inside = (nodes[:, 2] > nodes[:, 2].min() + 1e-9) & (nodes[:, 2] < nodes[:, 2].max() - 1e-9)
+    r_exact = np.interp(nodes[inside, 2], prof[:, 0], prof[:, 1])
+    assert np.max(np.abs(np.hypot(nodes[inside, 0], nodes[inside, 1]) - r_exact)) < 1e-2 * dev_mm * 1e-3
+    if case in PAPER_CASES:
+        frontal = read_report(paper / "mesh_report.csv")[(case, "shell")]
+        assert int(rep["triangles"]) * 2 <= int(frontal["triangles"]), (rep["triangles"], frontal["triangles"])
+
+
+def test_structured_foot_is_the_frontal_one(structured, paper):
+    """Only the shell is structured: the foot's file is byte for byte the frontal mesh's."""
+    assert (structured / "case1_foot.stl").read_bytes() == (paper / "case1_foot.stl").read_bytes()
+
+
 @pytest.mark.parametrize("setting,value,message", [
+    ("shell_mesh", "grid", r"meshes\.shell_mesh.*(frontal, structured|is not one of)"),
     ("smallest_particle_radius_mm", 0, r"meshes\.smallest_particle_radius_mm.*(> 0|minimum of 0)"),
     ("max_deviation_fraction", 2, r"meshes\.max_deviation_fraction.*(\(0, 1\]|maximum of 1)"),
     ("min_element_size_mm", 50, r"meshes\.min_element_size_mm.*< meshes\.max_element_size_mm"),

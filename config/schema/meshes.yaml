@@ -95,6 +95,19 @@ properties:
           Smallest particle radius (mm) that the deviation rule refers to. null = that of the
           scale's bed: half the smallest size of the scaled PSD after the fines cut
           (sample.psd_scale_factor x sample.truncate_below_mm / 2; paper 1.875 mm, quick 3.75 mm).
+      shell_mesh:
+        type: string
+        enum: [frontal, structured]
+        default: frontal
+        description: >-
+          How the shell's lateral surface is triangulated (meshes/structured.py). frontal:
+          gmsh's Frontal-Delaunay, near-equilateral triangles of the smaller of the two
+          chord-rule sizes (around the axis and along the profile). structured: a transfinite
+          grid of parallels and meridians with each step sized on its own, under the same
+          deviation limit and longest edge: about 4 x fewer triangles on the paper's shells,
+          and every triangle costs the mesh wall's contact detection each step
+          (docs/engine/profile.md). frontal stays the default until the structured mesh's
+          forces are validated over several packings (benchmarks/bench_mesh.py).
       max_deviation_fraction:
         type: number
         exclusiveMinimum: 0
