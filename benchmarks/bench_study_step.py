@@ -1,34 +1,35 @@
-"""The study step's cost per grain-step (issue 29): engines, builds and settings side by side.
+"""The study step's cost per grain-step (issue 29): engines, builds and meshes side by side.
 
-One settled bed of the paper's grains (Ottawa F65 PSD x 25, the study's five bins;
-``--particles`` grains in a 0.12 m chamber, made once per work folder by
+One settled bed (Ottawa F65 x ``--psd-scale``, 25 = the paper's grains, the study's
+five bins; ``--particles`` grains in a 0.12 m chamber, made once per work folder by
 ``in.bench_study_bed.liggghts``) is run for ``--steps`` steps at the study's
-timestep with the study's law (pfc/linear + rrlinear, Table 1) and the chamber's
-walls, by every variant below, interleaved round by round (the machine is noisy:
-the ratios of one round are what counts):
+timestep and skin with the study's law (pfc/linear + rrlinear, Table 1) and the
+chamber's walls, by every variant below, interleaved round by round (the machine
+is noisy: the ratios of one round are what counts):
 
-* with the paper scale's penetrator meshes (case 1's shell and foot, from
-  ``snakemake meshes --config scale=paper``), buried with the tip about 12 cm deep
-  and the bed settled against it,
-  moving down at 0.1 m/s (Set 1), or opening (``--stage opening``), writing the
-  study's force and wall-contact output every 5 ms;
+* with the scale's case-1 penetrator meshes (``--meshes``; ``snakemake meshes
+  --config scale=paper``), buried with the tip 6 cm above the floor (about 12 cm
+  deep) and the bed settled against it, moving down at 0.1 m/s (Set 1) or opening
+  (``--stage opening``), writing the study's force and wall-contact output every 5 ms;
 * without them (the bed alone).
 
-Variants: ``today`` is the build of the last landed stop (-O2, skin r_max) given by
-``--baseline`` with the study's skin (sample.skin_d50 0.25 x D50); ``tuned`` is ``--engine``
-(default: the project's engine) with the tuned skin ``--skin``; ``tuned, study skin`` isolates the build; ``stock`` is
-Debian's liggghts, and ``lammps`` Debian's LAMMPS (``pair_style granular``: hooke,
-linear_history, rolling sds; no meshes), both with the nearest law they have
-(the stock build has no pfc/linear: hooke/stiffness + epsd2, run by ours too for
-the like-for-like ratio).
+Variants: ``today`` is ``--baseline`` (the build before the tuning, e.g. the last
+landed stop's binary; default ``--engine``), ``tuned`` is ``--engine`` (default the
+project's engine); ``structured`` is the tuned build with ``--structured-meshes``
+(the same scale's meshes with ``meshes.shell_mesh=structured``), buried in the same
+bed; ``stock`` is Debian's liggghts and ``lammps`` Debian's LAMMPS (``pair_style
+granular``: hooke, linear_history, rolling sds; no meshes), both with the nearest
+law they have (the stock build has no pfc/linear: hooke/stiffness + epsd2, which
+``hooke_tuned`` runs on our build for the like-for-like ratio).
 
 It prints one table: microseconds per grain-step (median over rounds), the meshes'
 fixed cost per step (the run with meshes less the bed alone at the same grains'
-per-grain cost), and each variant's speed-up over ``today`` (median of the per-round
-ratios). ``--csv`` writes it.
+per-grain cost), and each variant's speed-up over ``today`` per grain-step (median
+of the per-round ratios). ``--csv`` writes it.
 
-    python benchmarks/bench_study_step.py --baseline /path/to/old/liggghts [--engine results/engine/liggghts]
-        [--particles 12000] [--steps 1500] [--rounds 3] [--skin 0.0005] [--work DIR] [--csv FILE]
+    python benchmarks/bench_study_step.py [--baseline OLD_BINARY] [--engine results/engine/liggghts]
+        [--meshes results/paper/meshes] [--structured-meshes DIR] [--psd-scale 25]
+        [--particles 12000] [--steps 1500] [--rounds 3] [--stage set1|opening] [--work DIR] [--csv FILE]
 """
 from __future__ import annotations
 
@@ -65,9 +66,9 @@ def run(binary: Path, deck: str, cwd: Path, **var) -> tuple[float, int, int]:
     return float(t), int(steps), int(atoms)
 
 
-def study_grains() -> dict:
-    """The paper scale's bins and the study's timestep and default skin for them."""
-    p = psd.scaled(25)
+def study_grains(psd_scale: float = 25.0) -> dict:
+    """The bins of the PSD at ``psd_scale`` (the paper's: 25) and the study's timestep and skin for them."""
+    p = psd.scaled(psd_scale)
     d, _ = psd.discrete_bins(p, 5)
     r_min, r_max = float(d[0]) / 2, float(d[-1]) / 2
     kr = contact.kratio(0.2, "ks_over_kn")
@@ -79,65 +80,93 @@ def study_grains() -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--baseline", type=Path, required=True, help="today's build (the last landed stop's binary)")
+    ap.add_argument("--baseline", type=Path, default=None,
+                    help="today's build (e.g. the last landed stop's binary); default --engine")
     ap.add_argument("--engine", type=Path, default=REPO / "results" / "engine" / "liggghts", help="the tuned build")
     ap.add_argument("--particles", type=int, default=12000)
     ap.add_argument("--steps", type=int, default=1500)
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--skin", type=float, default=None,
-                    help="tuned neighbour skin (m); default study.neighbour_skin_fraction x r_min")
-    ap.add_argument("--skin-fraction", type=float, default=0.5)
+                    help="the tuned runs' neighbour skin (m); default the study's (sample.skin_d50 x D50)")
     ap.add_argument("--stage", choices=("set1", "opening"), default="set1")
-    ap.add_argument("--meshes", type=Path, default=REPO / "results" / "paper" / "meshes")
+    ap.add_argument("--meshes", type=Path, default=REPO / "results" / "paper" / "meshes",
+                    help="the scale's meshes (case1_shell.stl, case1_foot.stl), frontal")
+    ap.add_argument("--structured-meshes", type=Path, default=None,
+                    help="the same scale's meshes made with meshes.shell_mesh=structured (a variant more)")
+    ap.add_argument("--psd-scale", type=float, default=25.0, help="the grains: Ottawa F65 x this (paper 25)")
     ap.add_argument("--only", nargs="*", default=None, help="run only these variants (by key)")
     ap.add_argument("--work", type=Path, default=None)
     ap.add_argument("--csv", type=Path, default=None)
     args = ap.parse_args(argv)
 
-    g = study_grains()
+    g = study_grains(args.psd_scale)
     study_skin = g["skin"]
-    tuned_skin = args.skin if args.skin is not None else args.skin_fraction * g["r_min"]
-    shell, foot = args.meshes / "case1_shell.stl", args.meshes / "case1_foot.stl"
-    for f in (shell, foot):
-        if not f.exists():
-            sys.exit(f"missing {f}: make the paper scale's meshes with 'snakemake --cores 2 meshes --config scale=paper'")
-    for b in (args.baseline, args.engine):
+    tuned_skin = args.skin if args.skin is not None else study_skin
+    baseline = args.baseline or args.engine
+    mesh_sets = {"frontal": args.meshes}
+    if args.structured_meshes:
+        mesh_sets["structured"] = args.structured_meshes
+    for d in mesh_sets.values():
+        for f in (d / "case1_shell.stl", d / "case1_foot.stl"):
+            if not f.exists():
+                sys.exit(f"missing {f}: make the scale's meshes with 'snakemake --cores 2 meshes --config scale=paper'"
+                         " (and set=\"meshes.shell_mesh=structured\" results_root=... for --structured-meshes)")
+    for b in (baseline, args.engine):
         if not b.exists():
             sys.exit(f"missing engine {b}")
 
     work = args.work or Path(tempfile.mkdtemp(prefix="bench-study-step-"))
-    work.mkdir(parents=True, exist_ok=True)
-    for deck in DECKS:
-        shutil.copy(HERE / deck, work / deck)
-    shutil.copy(shell, work / "shell.stl")
-    shutil.copy(foot, work / "foot.stl")
     common = {"dt": f"{g['dt']:.6g}", "kratio": g["kratio"]}
-    if not all((work / f).exists() for f in ("bench_study_bed.data", "bench_study_buried.data")):
-        print(f"preparing the settled bed of {args.particles} paper grains in {work} ...", flush=True)
-        bins = {f"d{i + 1}": f"{d:.8g}" for i, d in enumerate(g["d"])}
-        run(args.engine, DECKS[0], work, n_particles=args.particles, z_tip=Z_TIP, **bins, **common)
+    bins = {f"d{i + 1}": f"{d:.8g}" for i, d in enumerate(g["d"])}
+    # one settled bed, the penetrator buried in it once per mesh set (a folder each)
+    folders = {}
+    for name, d in mesh_sets.items():
+        f = work / name
+        f.mkdir(parents=True, exist_ok=True)
+        for deck in DECKS:
+            shutil.copy(HERE / deck, f / deck)
+        shutil.copy(d / "case1_shell.stl", f / "shell.stl")
+        shutil.copy(d / "case1_foot.stl", f / "foot.stl")
+        folders[name] = f
+    first = folders["frontal"]
+    if not all((first / f).exists() for f in ("bench_study_bed.data", "bench_study_buried.data")):
+        print(f"preparing the settled bed of {args.particles} grains (F65 x {args.psd_scale:g}) in {first} ...",
+              flush=True)
+        run(args.engine, DECKS[0], first, n_particles=args.particles, z_tip=Z_TIP, **bins, **common)
+    for name, f in folders.items():
+        if name != "frontal" and not (f / "bench_study_buried.data").exists():
+            print(f"burying the {name} meshes in the same bed ...", flush=True)
+            for data in ("bench_study_bed.data", "bench_study_bed_scaled.data"):
+                shutil.copy(first / data, f / data)
+            run(args.engine, DECKS[0], f, bury_only=1, z_tip=Z_TIP, **bins, **common)
 
     t_out = 0.005
     mesh = {"meshes": 1, "opening": int(args.stage == "opening"), "nout": round(t_out / g["dt"]), "z_tip": Z_TIP}
     bed = {"meshes": 0}
     ours_law = {"model": "pfc/linear", "rolling": "rrlinear"}
     stock_law = {"model": "hooke/stiffness", "rolling": "epsd2"}
+    fr = folders["frontal"]
     variants = {
-        "today": ("today's build, study skin, meshes", args.baseline, DECKS[1], {**ours_law, **mesh, "skin": study_skin}),
-        "today_bed": ("today's build, study skin, bed alone", args.baseline, DECKS[1], {**ours_law, **bed, "skin": study_skin}),
-        "build": ("tuned build, study skin, meshes", args.engine, DECKS[1], {**ours_law, **mesh, "skin": study_skin}),
-        "build_bed": ("tuned build, study skin, bed alone", args.engine, DECKS[1], {**ours_law, **bed, "skin": study_skin}),
-        "tuned": (f"tuned build, skin {tuned_skin * 1e3:.2f} mm, meshes", args.engine, DECKS[1], {**ours_law, **mesh, "skin": tuned_skin}),
-        "tuned_bed": (f"tuned build, skin {tuned_skin * 1e3:.2f} mm, bed alone", args.engine, DECKS[1], {**ours_law, **bed, "skin": tuned_skin}),
-        "hooke_today": ("today's build, hooke/stiffness+epsd2, bed alone", args.baseline, DECKS[1], {**stock_law, **bed, "skin": study_skin}),
-        "hooke_tuned": (f"tuned build, hooke/stiffness+epsd2, skin {tuned_skin * 1e3:.2f} mm, bed alone", args.engine, DECKS[1], {**stock_law, **bed, "skin": tuned_skin}),
-        "stock": ("stock Debian LIGGGHTS, hooke/stiffness+epsd2, study skin, bed alone", STOCK, DECKS[1], {**stock_law, **bed, "skin": study_skin}),
-        "stock_tuned_skin": (f"stock Debian LIGGGHTS, hooke/stiffness+epsd2, skin {tuned_skin * 1e3:.2f} mm, bed alone", STOCK, DECKS[1], {**stock_law, **bed, "skin": tuned_skin}),
-        "lammps": (f"Debian LAMMPS, granular hooke+linear_history+sds, skin {tuned_skin * 1e3:.2f} mm, bed alone", LAMMPS, DECKS[2], {"skin": tuned_skin}),
+        "today": ("today's build, meshes", baseline, fr, DECKS[1], {**ours_law, **mesh, "skin": study_skin}),
+        "today_bed": ("today's build, bed alone", baseline, fr, DECKS[1], {**ours_law, **bed, "skin": study_skin}),
+        "tuned": (f"tuned build, meshes", args.engine, fr, DECKS[1], {**ours_law, **mesh, "skin": tuned_skin}),
+        "tuned_bed": (f"tuned build, bed alone", args.engine, fr, DECKS[1], {**ours_law, **bed, "skin": tuned_skin}),
+        "hooke_tuned": ("tuned build, hooke/stiffness+epsd2, bed alone", args.engine, fr, DECKS[1],
+                        {**stock_law, **bed, "skin": tuned_skin}),
+        "stock": ("stock Debian LIGGGHTS, hooke/stiffness+epsd2, bed alone", STOCK, fr, DECKS[1],
+                  {**stock_law, **bed, "skin": tuned_skin}),
+        "lammps": ("Debian LAMMPS, granular hooke+linear_history+sds, bed alone", LAMMPS, fr, DECKS[2],
+                   {"skin": tuned_skin}),
     }
+    if "structured" in folders:
+        variants["structured"] = ("tuned build, structured shell mesh", args.engine, folders["structured"], DECKS[1],
+                                  {**ours_law, **mesh, "skin": tuned_skin})
+        variants["structured_bed"] = ("tuned build, bed alone (structured's bed)", args.engine, folders["structured"],
+                                      DECKS[1], {**ours_law, **bed, "skin": tuned_skin})
     if args.stage == "opening":  # the stock build has no radial mover; the bed-alone variants are the same
-        variants = {k: v for k, v in variants.items() if k in ("today", "build", "tuned", "today_bed", "tuned_bed")}
-    for key, exe in (("stock", STOCK), ("stock_tuned_skin", STOCK), ("lammps", LAMMPS)):
+        variants = {k: v for k, v in variants.items()
+                    if k in ("today", "tuned", "structured", "today_bed", "tuned_bed", "structured_bed")}
+    for key, exe in (("stock", STOCK), ("lammps", LAMMPS)):
         if key in variants and not exe.exists():
             print(f"({exe} not installed: variant {key} skipped; apt-get install {'lammps' if key == 'lammps' else 'liggghts'})")
             del variants[key]
@@ -148,8 +177,8 @@ def main(argv=None) -> int:
     per_step: dict[str, list[float]] = {k: [] for k in variants}
     atoms: dict[str, int] = {}
     for r in range(args.rounds):
-        for key, (_, exe, deck, var) in variants.items():
-            t, steps, n = run(exe, deck, work, steps=args.steps, **common, **var)
+        for key, (_, exe, folder, deck, var) in variants.items():
+            t, steps, n = run(exe, deck, folder, steps=args.steps, **common, **var)
             per_gs[key].append(t / (steps * n) * 1e6)
             per_step[key].append(t / steps * 1e3)
             atoms[key] = n
@@ -161,9 +190,9 @@ def main(argv=None) -> int:
         costs = [s - a * 1e-3 * atoms[with_mesh] for s, a in zip(per_step[with_mesh], per_gs[alone])]
         return statistics.median(costs)
 
-    mesh_of = {"today": "today_bed", "build": "build_bed", "tuned": "tuned_bed"}
+    mesh_of = {"today": "today_bed", "tuned": "tuned_bed", "structured": "structured_bed"}
     rows = []
-    for key, (label, exe, _, var) in variants.items():
+    for key, (label, exe, _, _, var) in variants.items():
         speedup = statistics.median(a / b for a, b in zip(per_gs["today"], per_gs[key]))
         mc = mesh_cost(key, mesh_of[key]) if key in mesh_of else None
         rows.append({"variant": key, "what": label, "grains": atoms[key],
@@ -171,8 +200,9 @@ def main(argv=None) -> int:
                      "ms_per_step": statistics.median(per_step[key]),
                      "mesh_ms_per_step": mc, "speedup_vs_today": speedup})
     print()
-    print(f"paper grains (PSD x 25, r {g['r_min'] * 1e3:.2f}-{g['r_max'] * 1e3:.2f} mm), dt {g['dt']:.4g} s, "
-          f"{args.steps} steps per run, {args.rounds} interleaved rounds, serial, stage {args.stage}")
+    print(f"grains F65 x {args.psd_scale:g} (r {g['r_min'] * 1e3:.2f}-{g['r_max'] * 1e3:.2f} mm), dt {g['dt']:.4g} s, "
+          f"skin {study_skin * 1e3:.3g} mm (study) / {tuned_skin * 1e3:.3g} mm (tuned), {args.steps} steps per run, "
+          f"{args.rounds} interleaved rounds, serial, stage {args.stage}; today = {baseline}, tuned = {args.engine}")
     print("| variant | what | grains | us per grain-step | ms per step | meshes' ms per step | speed-up vs today (per grain-step) |")
     print("|---|---|---|---|---|---|---|")
     for x in rows:

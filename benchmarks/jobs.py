@@ -31,6 +31,15 @@ def bench_engine(input, output, **_):
     run_benchmark(input.script, ["--rounds", 5, "--engine", input.engine], output[0])
 
 
+def bench_study_step(input, output, params, **_):
+    # the bench bed is 12,000 of the paper's grains; a scale's coarser grains fill the same chamber
+    particles = max(500, round(12000 * (25.0 / float(params.psd_scale)) ** 3))
+    work = Path(output[0]).parent / "study_step_work"
+    run_benchmark(input.script, ["--engine", input.engine, "--meshes", Path(input.shell).parent,
+                                 "--psd-scale", params.psd_scale, "--particles", particles, "--work", work],
+                  output[0])
+
+
 def bench_dump_reader(input, output, **_):
     run_benchmark(input.script, [], output[0])
 

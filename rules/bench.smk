@@ -31,9 +31,32 @@ rule bench_dump_reader:
         "../benchmarks/jobs.py"
 
 
+# The study step's cost per grain-step (issue 29): the engine, stock LIGGGHTS and LAMMPS,
+# on a settled bed of the scale's grains with its case-1 meshes buried in it
+rule bench_study_step:
+    conda:
+        "../envs/burrow.yaml"
+    input:
+        engine=ENGINE,
+        script="benchmarks/bench_study_step.py",
+        decks=["benchmarks/in.bench_study_bed.liggghts", "benchmarks/in.bench_study_step.liggghts",
+               "benchmarks/in.bench_study_step.lmp"],
+        shell=f"{RESULTS}/meshes/case1_shell.stl",
+        foot=f"{RESULTS}/meshes/case1_foot.stl",
+    output:
+        f"{RESULTS}/bench/study_step.md",
+    log:
+        f"{RESULTS}/bench/study_step.log",
+    params:
+        psd_scale=CFG["sample"]["psd_scale_factor"],
+    script:
+        "../benchmarks/jobs.py"
+
+
 rule bench:
     input:
         f"{ROOT}/bench/engine.md",
+        f"{RESULTS}/bench/study_step.md",
         f"{ROOT}/bench/dump_reader.md",
         f"{ROOT}/bench/pipeline.md",
 

@@ -53,6 +53,7 @@ SIMULATION_DECKS = {
     # on `cannot tell` the report escalates to larger specimens (discrepancy.escalate)
     "discrepancy_report": {"in.triaxial.liggghts", "in.triaxial_periodic.liggghts"},
     "bench_engine": {"in.bench_bed.liggghts", "in.bench_run.liggghts"},
+    "bench_study_step": {"in.bench_study_bed.liggghts", "in.bench_study_step.liggghts"},
     "cycle_run": {"in.cycle.liggghts"},
     "sweep_penetration": {"in.penetration.liggghts"},
     "sweep_burial": {"in.burial.liggghts"},
@@ -132,7 +133,7 @@ def simulation_jobs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("sim")
     engine = tmp / "my_engine" / "liggghts"
     jobs = []
-    for target in ("all", "calibrate", "discrepancy", "bench_engine", "sweep", "cycle"):
+    for target in ("all", "calibrate", "discrepancy", "bench_engine", "bench_study_step", "sweep", "cycle"):
         jobs += dry(tmp / "results", target, "--config", f"set=engine.binary={engine} engine.mpi_ranks=2", cores=4)
     return engine, jobs
 
