@@ -99,6 +99,11 @@ def main(argv=None) -> int:
     ap.add_argument("--csv", type=Path, default=None)
     args = ap.parse_args(argv)
 
+    # the runs go in the work folders: every path absolute
+    args.engine = args.engine.resolve()
+    args.baseline = args.baseline.resolve() if args.baseline else None
+    args.meshes = args.meshes.resolve()
+    args.structured_meshes = args.structured_meshes.resolve() if args.structured_meshes else None
     g = study_grains(args.psd_scale)
     study_skin = g["skin"]
     tuned_skin = args.skin if args.skin is not None else study_skin

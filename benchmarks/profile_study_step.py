@@ -8,8 +8,8 @@ the primitive walls, local damping, integration, output and the rest.
 
 Two ways to pick the run:
 
-* ``--bench``: the settled paper-grain bed of ``bench_study_step.py`` (its work
-  folder, made by that benchmark) for ``--steps`` steps, with the meshes in Set 1
+* ``--bench``: the settled paper-grain bed of ``bench_study_step.py`` (one mesh
+  set's folder of its work folder, e.g. ``WORK/frontal``) for ``--steps`` steps, with the meshes in Set 1
   or opening (``--stage``), by ``--engine``;
 * ``--pid PID``: attach to a running LIGGGHTS process (a study stage started by
   Snakemake) for ``--seconds``.
@@ -97,6 +97,7 @@ def main(argv=None) -> int:
     ap.add_argument("--top", type=int, default=25)
     args = ap.parse_args(argv)
 
+    args.engine = args.engine.resolve()  # the run goes in the bench folder
     data = Path(tempfile.mkdtemp(prefix="perf-study-")) / "perf.data"
     if args.bench:
         gr = bench_study_step.study_grains()
