@@ -196,6 +196,9 @@ def test_design_shares_the_baseline_and_counts_runs():
     ({"verify_seeds": [1]}, "discrepancy.verify_seeds"),
     ({"weighting": "chi2"}, "discrepancy.weighting"),
     ({"weight_floor": 0.0}, "discrepancy.weight_floor"),
+    ({"detection": {"seeds": [1, 2]}}, "discrepancy.detection.seeds"),
+    ({"ladder": [400, 10]}, "discrepancy.ladder"),
+    ({"budget_min": 0}, "discrepancy.budget_min"),
 ])
 def test_bad_settings_fail_with_the_setting_named(over, msg):
     with pytest.raises(burrow_config.ConfigError, match=msg.replace(".", r"\.")):
@@ -261,6 +264,10 @@ def workspace(engine, tmp_path_factory):
     # their corrections and their null runs) are tested on the analytic model above
     d["pair_top"] = 0
     d["corrections"] = 1
+    # CI budget: the detection limits from the design's own runs (no extra packings of the candidates'
+    # levels) and no escalation to larger specimens; both are tested on the analytic model
+    d["detection"] = dict(d["detection"], seeds=[])
+    d["escalate"] = False
     root = tmp_path_factory.mktemp("discrepancy")
     return {"dcfg": d, "root": root, "model": W.DemModel(d["preset"], cache), "reports": {}}
 
@@ -303,6 +310,12 @@ def test_hidden_effect_is_named_and_recovered(workspace, case):
     for key in ("named_effect", "parameters", "gap_before", "gap_after", "ranking", "criterion", "runner_up"):
         assert key in on_disk
     assert {"name", "gap", "score"} <= set(on_disk["ranking"][0])
+    # the three verdicts: named at the quick specimen, one rung, its detection limits beside it
+    assert on_disk["verdict"] == truth["hidden_effect"] and on_disk["verdict_line"].startswith("Verdict: `")
+    assert [r["particles"] for r in on_disk["rungs"]] == [400]
+    lim = on_disk["detection_limits"]["candidates"]
+    assert set(lim) == set(workspace["dcfg"]["candidates"]) and lim[case]["packings_per_level"] == [1]
+    assert (out / "report.md").read_text().splitlines()[2].startswith("**Verdict: `")
 
 
 @pytest.mark.engine

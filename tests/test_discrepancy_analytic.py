@@ -276,3 +276,111 @@ def test_packing_noise_weights_count_the_quiet_points_more(tmp_path):
     d["noise_seeds"] = [2]
     with pytest.raises(ValueError, match="weighting packing_noise needs"):
         Problem(uni.measured, uni.tests, runs[runs["group"] != "seeds"], d)
+
+
+def _sized(amplitude=0.06):
+    """The stand-in with a packing noise that falls as 1/sqrt(N) (N: the preset's particles, 400 unless
+    set): each packing's curves wobble by amplitude x sqrt(400/N) in q and a little in eps_v."""
+    def simulate(params, sigma3_kPa, seed=1, preset=None, **_):
+        n = preset.get("particles", 400) if isinstance(preset, dict) else 400
+        c = _analytic_triaxial(params, sigma3_kPa, seed=seed)
+        x = c["axial_strain"].to_numpy()
+        rng = np.random.default_rng(1000 + int(seed))
+        w = amplitude * np.sqrt(400 / n) * rng.normal() * np.sin(12 * x + rng.uniform(0, 6))
+        c["deviator_kPa"] *= 1 + w
+        c["volumetric_strain"] += 0.3 * w * x
+        return c
+    return simulate
+
+
+def _sized_case(tmp_path, params, name, simulate):
+    """Data of a sand (10^5 grains: its own packing noise small) at 100 and 300 kPa."""
+    rows = [pd.DataFrame({"test": f"{name}_{s3:.0f}", "sigma3_kPa": s3,
+                          **simulate(params, s3, seed=7, preset={"particles": 100000})}) for s3 in (100.0, 300.0)]
+    f = tmp_path / f"{name}.csv"
+    pd.concat(rows).to_csv(f, index=False)
+    return f
+
+
+def test_three_verdicts_and_a_rung_change(tmp_path):
+    """On the stand-in whose packing noise falls as 1/sqrt(N), with friction the one candidate:
+    5 deg less friction is named at 400 grains; 2 deg less lies within 400 grains' noise
+    (`cannot tell`: the data fit the baseline and friction beyond its detection limit), so the
+    workflow reruns it on 1,200 grains, where it is named; the null reads `cannot tell` at 400 and
+    1,200 grains (its friction range reaches beyond the limit) and `none` at 4,000, where friction
+    is excluded beyond its limits on both sides. The detection limits narrow as the noise falls."""
+    from discrepancy import escalation as E
+
+    d = dcfg_default()
+    d.update(verify_runner_up=False, candidates=["friction"], cache_root=None)
+    sim = _sized()
+    model = W.DemModel(simulate=sim)
+    base = L.baseline_params(d["baseline"])
+    strong = W.run_all(_sized_case(tmp_path, L.EFFECTS["friction"].params(base, 22.0), "f22", sim), d,
+                       tmp_path / "f22", model=model, workers=1)
+    assert strong["verdict"] == "friction" and [r["particles"] for r in strong["rungs"]] == [400]
+    assert strong["escalation"]["stopped"] == "decided"
+    lim = strong["detection_limits"]["candidates"]["friction"]
+    assert lim["below"]["theta"] < 27.0 < lim["above"]["theta"], lim
+    md = (tmp_path / "f22" / "report.md").read_text().splitlines()
+    assert md[2].startswith("**Verdict: `friction` named"), md[:4]
+    assert "## Detection limits" in md and "## Escalation" in md
+
+    weak = W.run_all(_sized_case(tmp_path, L.EFFECTS["friction"].params(base, 25.0), "f25", sim), d,
+                     tmp_path / "f25", model=model, workers=1)
+    rungs = weak["rungs"]
+    assert [(r["particles"], r["verdict"]) for r in rungs] == [(400, E.CANNOT), (1200, "friction")], rungs
+    assert rungs[0]["in_play"] == ["friction"]
+    assert weak["verdict"] == "friction" and weak["particles"] == 1200
+    assert weak["parameters"]["friction_deg"] == pytest.approx(25.0, abs=1.0)
+    first = __import__("json").loads((tmp_path / "f25" / "rungs" / "400" / "report.json").read_text())
+    assert first["verdict"] == E.CANNOT and first["verdict_line"].startswith("Verdict: cannot tell")
+    assert "friction_deg" in first["verdict_line"] and first["in_play"][0]["range"]["low"] <= 25.0
+    lim400 = first["detection_limits"]["candidates"]["friction"]
+    lim1200 = weak["detection_limits"]["candidates"]["friction"]
+    assert 27.0 - lim1200["below"]["theta"] < 27.0 - lim400["below"]["theta"]
+    assert (tmp_path / "f25" / "rungs" / "1200" / "report.md").exists()
+
+    # no escalation: the first rung's verdict stands
+    stay = W.run_all(tmp_path / "f25.csv", dict(d, escalate=False), tmp_path / "f25_stay", model=model, workers=1)
+    assert stay["verdict"] == E.CANNOT and len(stay["rungs"]) == 1
+    assert "escalate false" in stay["escalation"]["stopped"]
+
+    null = W.run_all(_sized_case(tmp_path, base, "null", sim), d, tmp_path / "null", model=model, workers=1)
+    assert [(r["particles"], r["verdict"]) for r in null["rungs"]] == [(400, E.CANNOT), (1200, E.CANNOT),
+                                                                         (4000, "none")], null["rungs"]
+    assert null["verdict"] == "none" and null["in_play"] == [] and null["escalation"]["stopped"] == "decided"
+    assert null["verdict_line"] == "Verdict: none: every candidate is excluded beyond its detection limit"
+
+
+def test_the_budget_stops_the_ladder_and_the_limits_halve_with_the_measured_exponent():
+    """escalate(): a rung is not started when the time spent plus its estimate would pass budget_min;
+    grains_to_halve uses the exponent measured in the cell (noise_vs_particles.csv), not 1/2."""
+    from discrepancy import escalation as E
+    from discrepancy import limits as LIM
+
+    rep = {"verdict": E.CANNOT, "named_effect": "none", "in_play": [{"candidate": "friction"}], "ranking": [],
+           "gap_before": 0.2, "gap_after": 0.2, "noise": {"floor": 0.1}, "best_candidate": "friction",
+           "best_candidate_gap_dem": 0.19}
+    ran = []
+
+    def run_rung(d, n):
+        ran.append((n, d["candidates"], d["particles"]))
+        return dict(rep, verdict="friction" if n == 4000 else E.CANNOT)
+
+    t0 = __import__("time").time() - 60.0       # rung 1 took a minute
+    d = dict(dcfg_default(), budget_min=10.0)
+    out = E.escalate(rep, run_rung, d, 400, t0, lambda dd: 10)
+    # 1,200 grains: 1 min spent + 1 min x 3 estimated < 10, so it runs; 4,000 is estimated from 1,200's wall
+    assert ran[0] == (1200, ["friction"], 1200)
+    assert [r["particles"] for r in out["rungs"]][:2] == [400, 1200]
+    tight = E.escalate(rep, run_rung, dict(d, budget_min=2.0), 400, t0, lambda dd: 10)
+    assert len(tight["rungs"]) == 1 and tight["escalation"]["stopped"].startswith("budget"), tight["escalation"]
+    wide = E.escalate(rep, run_rung, dict(d, ladder=[400, 1200, 4000, 8498]), 400, __import__("time").time(),
+                      lambda dd: 10)
+    assert [r["particles"] for r in wide["rungs"]] == [400, 1200, 4000] and wide["verdict"] == "friction"
+    ex = LIM.noise_exponents("periodic")
+    assert 0.4 < ex["ratio"] < 0.7 and ex["particles"] == [400, 1200, 4000]
+    limits = {"candidates": {"friction": {"levels": [{"channel": "ratio"}]}}}
+    n = LIM.grains_to_halve(limits, 400, "periodic")["friction"]["particles"]
+    assert n == round(400 * 2 ** (1 / ex["ratio"])) and n != 1600
