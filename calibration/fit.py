@@ -50,8 +50,10 @@ FREE = {
     "friction_deg": ("friction_deg", float),
     "rolling_friction": ("rolling_friction", float),
 }
-#: packing seed of design point i (0-based): DESIGN_SEED0 + i; Table 1 runs at seed 1 and noise_seeds
+#: packing seed of design point i (0-based): DESIGN_SEED0 + i; Table 1 runs at seed 1 and noise_seeds;
+#: the refinement's points at REFINE_SEED0 + i
 DESIGN_SEED0 = 101
+REFINE_SEED0 = 201
 
 
 def table1(cfg: dict) -> dict:
@@ -136,6 +138,19 @@ def design(bounds: Sequence[Sequence[float]], n: int, seed: int = 0) -> np.ndarr
     return lo + qmc.LatinHypercube(d=len(lo), seed=seed).random(n) * (hi - lo)
 
 
+def refine(post, n: int, seed: int = 0) -> np.ndarray:
+    """n points where the posterior is: its mode, then posterior samples each farthest (in
+    the unit box) from those already chosen (physical units)."""
+    u = (post.samples - post.lo) / (post.hi - post.lo)
+    rng = np.random.default_rng(seed)
+    pool = u[rng.choice(len(u), size=min(2000, len(u)), replace=False)]
+    chosen = [(post.mode - post.lo) / (post.hi - post.lo)]
+    while len(chosen) < n:
+        d = np.min(np.linalg.norm(pool[:, None, :] - np.array(chosen)[None], axis=2), axis=1)
+        chosen.append(pool[int(np.argmax(d))])
+    return post.lo + np.array(chosen[:n]) * (post.hi - post.lo)
+
+
 def feature_edges(targets: Mapping[float, pd.DataFrame], preset: Mapping) -> np.ndarray:
     top = min(float(preset["final_axial_strain"]), *(float(t["axial_strain"].max()) for t in targets.values()))
     return post_mod.windows(top)
@@ -144,11 +159,15 @@ def feature_edges(targets: Mapping[float, pd.DataFrame], preset: Mapping) -> np.
 def calibrate(free_bounds: Mapping[str, Sequence[float]], fixed: Mapping, targets: Mapping[float, pd.DataFrame],
               preset, n_design: int, noise_point: Mapping[str, float], noise_seeds: Sequence[int],
               workers: int = 1, cache_root=triaxial.CACHE_ROOT, binary=None, seed: int = 0,
-              weights: Mapping | None = None, sampler: Mapping | None = None) -> dict:
+              weights: Mapping | None = None, sampler: Mapping | None = None, refine_points: int = 0) -> dict:
     """The posterior of ``free_bounds``' parameters (names of :data:`FREE`), the others ``fixed``.
 
     ``noise_point``: where the packing noise is measured (clipped into the box), at
-    ``noise_seeds`` (>= 3 packings). Returns a JSON-able dict (see :func:`fit_reading`).
+    ``noise_seeds`` (>= 3 packings). ``refine_points`` > 0: one sequential round, the
+    first posterior's mode and posterior samples spread apart (greedy farthest point)
+    run by the DEM (seeds REFINE_SEED0, ...), added to the design, and the surrogate and
+    posterior made again: the DEM, not the surrogate's extrapolation, then speaks where
+    the posterior's mass is. Returns a JSON-able dict (see :func:`fit_reading`).
     """
     names = list(free_bounds)
     unknown = [n for n in names if n not in FREE]
@@ -174,20 +193,37 @@ def calibrate(free_bounds: Mapping[str, Sequence[float]], fixed: Mapping, target
     block = len(edges) - 1
     y = np.array([post_mod.feature_vector(r["curves"], edges) for r in runs])
     y_obs = post_mod.feature_vector(targets, edges)
-    x_unit = (np.vstack([xd, np.repeat(xn[None], len(noise_seeds), 0)]) - lo) / (hi - lo)
+    x_all = np.vstack([xd, np.repeat(xn[None], len(noise_seeds), 0)])
     noise_y = y[n_design:]
+    seeds_all = dseeds + [int(s) for s in noise_seeds]
+    roles = ["design"] * n_design + ["noise"] * len(noise_seeds)
     t1 = time.time()
-    sur = post_mod.Surrogate(x_unit, y, noise_y, block, seed=seed)
+    sur = post_mod.Surrogate((x_all - lo) / (hi - lo), y, noise_y, block, seed=seed)
     post = post_mod.sample(sur, y_obs, names, lo, hi, seed=seed, **(sampler or {}))
+    first = None
+    if refine_points > 0:
+        first = post.summary()
+        xr = refine(post, refine_points, seed)
+        rseeds = [REFINE_SEED0 + i for i in range(len(xr))]
+        t2 = time.time()
+        more = run_points(list(xr), rseeds, names, fixed, sig, preset, workers, cache_root, binary)
+        dem_s += time.time() - t2
+        runs += more
+        y = np.vstack([y, [post_mod.feature_vector(r["curves"], edges) for r in more]])
+        x_all = np.vstack([x_all, xr])
+        seeds_all += rseeds
+        roles += ["refine"] * len(xr)
+        sur = post_mod.Surrogate((x_all - lo) / (hi - lo), y, noise_y, block, seed=seed)
+        post = post_mod.sample(sur, y_obs, names, lo, hi, seed=seed, **(sampler or {}))
     summ = post.summary()
     pred = post_mod.predictive(post, noise_y, seed=seed + 1)
     # the misfit of every run (calibration.misfit), for the record
     w = weights or {}
     evaluations = []
-    for i, (x, s, r) in enumerate(zip(list(xd) + [xn] * len(noise_seeds), dseeds + list(noise_seeds), runs)):
+    for x, s, role, r in zip(x_all, seeds_all, roles, runs):
         per = {f"{s3:g}": mf.misfit_parts(r["curves"][s3], targets[s3], w) for s3 in sig}
         evaluations.append({
-            "role": "design" if i < n_design else "noise",
+            "role": role,
             "x": {n: float(v) for n, v in zip(names, x)}, "seed": int(s),
             "params": to_params(names, x, fixed),
             "misfit": float(np.mean([v["total"] for v in per.values()])), "per_sigma3": per,
@@ -216,6 +252,7 @@ def calibrate(free_bounds: Mapping[str, Sequence[float]], fixed: Mapping, target
         "noise_seeds": [int(s) for s in noise_seeds],
         "design_seeds": dseeds,
         "posterior": summ,
+        "posterior_before_refinement": first,
         "samples": post.samples[keep].tolist(),
         "predictive_features": pred.tolist(),
         "fit_mahalanobis": maha,
@@ -240,7 +277,8 @@ def fit_reading(reading: str, cfg: dict, preset_name: str, workers: int = 1,
     out = calibrate({k: cal["bounds"][k] for k in FREE}, fixed, targets, preset_name,
                     n_design=int(pre["design_points"]), noise_point=table1_point(cfg),
                     noise_seeds=[1] + [int(s) for s in pre["noise_seeds"]], workers=workers,
-                    cache_root=cache_root, binary=binary, weights=cal["weights"])
+                    cache_root=cache_root, binary=binary, weights=cal["weights"],
+                    refine_points=int(pre.get("refine_points", 0)))
     out["reading"] = reading
     out["kratio"] = kratio
     # Table 1's own run (seed 1) is the first noise run

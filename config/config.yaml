@@ -95,13 +95,15 @@ calibration:
     quick:
       particles: 400
       inertial_number: 5.0e-3
-      design_points: 8           # + Table 1 at 4 packings (seed 1 + noise_seeds): 12 runs per stress and reading
-      noise_seeds: [2, 3, 4]
+      design_points: 8           # + Table 1 at 4 packings (seed 1 + noise_seeds) + 4 refinement points:
+      noise_seeds: [2, 3, 4]     #   16 runs per stress and reading
+      refine_points: 4
     paper:
       particles: 8498            # paper: 8,498 particles, 6 x 3 x 3 mm
       inertial_number: 1.0e-3
       design_points: 24
       noise_seeds: [2, 3, 4, 5, 6]
+      refine_points: 8
 
 # Missing-effect workflow (config/schema/discrepancy.yaml):
 #   snakemake --cores 2 discrepancy --config measured=PATH   (tidy CSV; leap = LEAP-2015 TC tests)

@@ -48,6 +48,7 @@ def run_key(params: dict, sigma3_kPa: float, preset: dict, seed: int, binary: Pa
         "sigma3_kPa": float(f"{float(sigma3_kPa):.10g}"),
         # the calibration's design sizes do not change a run (a larger design reuses every run)
         "preset": {k: v for k, v in preset.items() if k not in ("name", "seeds", "design_points", "noise_seeds",
+                                                                  "refine_points",
                                                                   "optimiser_evaluations", "optimiser_batch")},
         "seed": int(seed),
         "density": cfg["contact"]["density_kg_m3"],

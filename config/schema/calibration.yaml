@@ -184,6 +184,15 @@ definitions:
         description: >-
           Latin-hypercube design points of the posterior's surrogate per stiffness-ratio reading (each = one
           run per confining pressure, at its own packing seed 101, 102, ...).
+      refine_points:
+        type: integer
+        minimum: 0
+        maximum: 1000
+        default: 0
+        description: >-
+          Points of one sequential round after the first posterior (its mode and posterior samples spread
+          apart, seeds 201, 202, ...) run by the DEM, added to the design, and the posterior made again;
+          0 = none.
       noise_seeds:
         type: array
         items: {type: integer, minimum: 2, maximum: 100}
