@@ -19,6 +19,15 @@ stage, the timesteps, the projected serial time and the total, serial, and
 with the two cases side by side on two cores.
 
     python benchmarks/project_paper_cost.py [--work results/bench/refinement] [--set KEY=VALUE ...]
+
+Or from per-step costs measured elsewhere (``benchmarks/bench_study_step.py`` and a
+real refined-bed run, docs/engine/profile.md) instead of the work folder's fit:
+
+    python benchmarks/project_paper_cost.py --per-grain-us A --mesh-ms LOW HIGH --opening-mesh-ms C
+        --bed-rate PARTICLE_STEPS_PER_S --bed-steps N [--set KEY=VALUE ...]
+
+(Set 1, burial and uplift at a N + c with c from LOW, the penetrator at the surface,
+to HIGH, buried; the opening at a N + C.)
 """
 from __future__ import annotations
 
@@ -71,17 +80,33 @@ def main(argv=None) -> int:
     ap.add_argument("--work", default=str(REPO / "results" / "bench" / "refinement"))
     ap.add_argument("--quick", default=str(REPO / "results" / "quick"), help="a quick study's results folder")
     ap.add_argument("--set", default="", help='paper-scale overrides, e.g. "sample.refinement_radius_m=null"')
+    ap.add_argument("--per-grain-us", type=float, default=None, help="measured a (us per grain-step)")
+    ap.add_argument("--mesh-ms", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
+                    help="measured mesh cost per step (ms): penetrator at the surface, buried")
+    ap.add_argument("--opening-mesh-ms", type=float, default=None, help="measured mesh cost per opening step (ms)")
+    ap.add_argument("--bed-rate", type=float, default=None, help="measured bed preparation particle-steps/s")
+    ap.add_argument("--bed-steps", type=int, default=None, help="the bed preparation's timesteps")
     args = ap.parse_args(argv)
-    work = Path(args.work)
-    n_u, t_u, s_u = penetration_cost(work, "uniform")
-    n_r, t_r, s_r = penetration_cost(work, "refined")
-    step_u, step_r = t_u / s_u, t_r / s_r
-    a = (step_u - step_r) / (n_u - n_r)     # per particle per step
-    c = step_r - a * n_r                    # the mesh's (and fixed) cost per step
-    beds = [bed_cost(work, v) for v in ("uniform", "refined")]
-    bed_rate = sum(b["particle_steps"] for b in beds) / sum(b["liggghts_loop_time_s"] for b in beds)
-    bed_steps = max(b["timesteps_total"] for b in beds)
-    ratios = stage_ratios(Path(args.quick))
+    measured = args.per_grain_us is not None
+    if measured:
+        if None in (args.mesh_ms, args.opening_mesh_ms, args.bed_rate, args.bed_steps):
+            sys.exit("--per-grain-us needs --mesh-ms LOW HIGH, --opening-mesh-ms, --bed-rate and --bed-steps")
+        a = args.per_grain_us * 1e-6
+        c, c_hi = args.mesh_ms[0] * 1e-3, args.mesh_ms[1] * 1e-3
+        c_open = args.opening_mesh_ms * 1e-3
+        bed_rate, bed_steps = args.bed_rate, args.bed_steps
+        ratios = {}
+    else:
+        work = Path(args.work)
+        n_u, t_u, s_u = penetration_cost(work, "uniform")
+        n_r, t_r, s_r = penetration_cost(work, "refined")
+        step_u, step_r = t_u / s_u, t_r / s_r
+        a = (step_u - step_r) / (n_u - n_r)     # per particle per step
+        c = step_r - a * n_r                    # the mesh's (and fixed) cost per step
+        beds = [bed_cost(work, v) for v in ("uniform", "refined")]
+        bed_rate = sum(b["particle_steps"] for b in beds) / sum(b["liggghts_loop_time_s"] for b in beds)
+        bed_steps = max(b["timesteps_total"] for b in beds)
+        ratios = stage_ratios(Path(args.quick))
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", sample_plan.ChamberWarning)
@@ -90,11 +115,18 @@ def main(argv=None) -> int:
     dt = p.timestep_s * (float(cfg["study"]["mass_scaling"]) ** 0.5)
     n = p.n
     print(f"# Paper-scale study: a PROJECTION from measured rates (not a measured time)\n")
-    print(f"Measured (bench work folder {work}): Set 1 per step {1e3 * step_u:.2f} ms with {n_u} grains, "
+    if measured:
+        print(f"Measured per-step costs given: a = {1e6 * a:.4g} us per grain-step, meshes {1e3 * c:.3g}-"
+              f"{1e3 * c_hi:.3g} ms per step (Set 1, burial, uplift), {1e3 * c_open:.3g} ms (opening); bed "
+              f"preparation {bed_rate:.3g} particle-steps/s over {bed_steps} timesteps\n")
+    else:
+        print(f"Measured (bench work folder {work}): Set 1 per step {1e3 * step_u:.2f} ms with {n_u} grains, "
           f"{1e3 * step_r:.2f} ms with {n_r} grains, same meshes: a = {1e6 * a:.3f} us per grain-step, "
           f"mesh and fixed cost c = {1e3 * c:.2f} ms per step. Bed preparation {bed_rate:.3g} particle-steps/s "
           f"over {bed_steps} timesteps. Quick stage / penetration per-step ratios: "
           + ", ".join(f"{k} {v:.2f}" for k, v in ratios.items()) + "\n")
+    if not measured:
+        c_hi, c_open = None, None
     print(f"Paper scale {args.set or '(defaults)'}: {n} grains, timestep {dt:.4g} s\n")
     print("| stage | timesteps | projected time, low (h) | projected time, high (h) |")
     print("|---|---|---|---|")
@@ -104,15 +136,23 @@ def main(argv=None) -> int:
     lo = hi = 0.0
     for stage, dur in stage_durations(cfg).items():
         steps = round(dur / dt)
-        t_lo = steps * (a * n + c) / 3600
-        t_hi = t_lo * max(1.0, ratios.get(stage, 1.0))
+        if measured:
+            t_lo = steps * (a * n + (c_open if stage == "opening" else c)) / 3600
+            t_hi = steps * (a * n + (c_open if stage == "opening" else c_hi)) / 3600
+        else:
+            t_lo = steps * (a * n + c) / 3600
+            t_hi = t_lo * max(1.0, ratios.get(stage, 1.0))
         lo, hi = lo + t_lo, hi + t_hi
         print(f"| {stage} (one case) | {steps} | {t_lo:.2f} | {t_hi:.2f} |")
     print(f"| whole study, serial (bed + 2 cases) | | {bed_h + 2 * lo:.2f} | {bed_h + 2 * hi:.2f} |")
     print(f"| whole study, 2 cores (bed serial, then the two cases side by side) | | "
           f"{bed_h + lo:.2f} | {bed_h + hi:.2f} |")
-    print("\nlow: burial, opening and uplift at Set 1's per-step cost; high: at the quick scale's ratio to it. "
-          "The bed is taken serial (the speed-up of 2 ranks was not measured here).")
+    if measured:
+        print("\nlow: the meshes at their cost with the penetrator at the surface; high: buried (the opening at "
+              "its own). The bed: one deposition (a tuned deposition friction adds trials); taken serial.")
+    else:
+        print("\nlow: burial, opening and uplift at Set 1's per-step cost; high: at the quick scale's ratio to it. "
+              "The bed is taken serial (the speed-up of 2 ranks was not measured here).")
     return 0
 
 
