@@ -14,7 +14,8 @@ Two ways to pick the run:
 * ``--pid PID``: attach to a running LIGGGHTS process (a study stage started by
   Snakemake) for ``--seconds``.
 
-    python benchmarks/profile_study_step.py --bench WORK [--stage set1|opening] [--engine BIN] [--steps 1000]
+    python benchmarks/profile_study_step.py --bench WORK/frontal [--stage set1|opening|bed] [--engine BIN]
+        [--steps 1000] [--psd-scale 25]
     python benchmarks/profile_study_step.py --pid PID [--seconds 60]
 """
 from __future__ import annotations
@@ -94,13 +95,14 @@ def main(argv=None) -> int:
     ap.add_argument("--stage", choices=("set1", "opening", "bed"), default="set1")
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--skin", type=float, default=None, help="neighbour skin (m); default the study's")
+    ap.add_argument("--psd-scale", type=float, default=25.0, help="the bench bed's grains: F65 x this (paper 25)")
     ap.add_argument("--top", type=int, default=25)
     args = ap.parse_args(argv)
 
     args.engine = args.engine.resolve()  # the run goes in the bench folder
     data = Path(tempfile.mkdtemp(prefix="perf-study-")) / "perf.data"
     if args.bench:
-        gr = bench_study_step.study_grains()
+        gr = bench_study_step.study_grains(args.psd_scale)
         var = {"steps": args.steps, "dt": f"{gr['dt']:.6g}", "kratio": gr["kratio"],
                "skin": args.skin if args.skin is not None else gr["skin"],
                "meshes": int(args.stage != "bed"), "opening": int(args.stage == "opening"),
