@@ -195,8 +195,10 @@ def grains_to_halve(limits: dict, particles: int, cell: str) -> dict:
     for name, c in limits.get("candidates", {}).items():
         ch = next((r["channel"] for r in c["levels"]), "ratio")
         a = ex.get(ch)
+        # a limit the design's levels never reach has nothing to halve
+        found = any((c.get(k) or {}).get("theta") is not None for k in ("below", "above"))
         out[name] = {"channel": ch, "exponent": a,
-                     "particles": None if not a else int(round(particles * 2 ** (1 / a)))}
+                     "particles": None if not (a and found) else int(round(particles * 2 ** (1 / a)))}
     return out
 
 

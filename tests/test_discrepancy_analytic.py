@@ -381,6 +381,9 @@ def test_the_budget_stops_the_ladder_and_the_limits_halve_with_the_measured_expo
     assert [r["particles"] for r in wide["rungs"]] == [400, 1200, 4000] and wide["verdict"] == "friction"
     ex = LIM.noise_exponents("periodic")
     assert 0.4 < ex["ratio"] < 0.7 and ex["particles"] == [400, 1200, 4000]
-    limits = {"candidates": {"friction": {"levels": [{"channel": "ratio"}]}}}
-    n = LIM.grains_to_halve(limits, 400, "periodic")["friction"]["particles"]
+    limits = {"candidates": {"friction": {"levels": [{"channel": "ratio"}], "below": {"theta": 16.0}},
+                             "damping": {"levels": [{"channel": "ratio"}], "above": {"theta": None}}}}
+    halve = LIM.grains_to_halve(limits, 400, "periodic")
+    n = halve["friction"]["particles"]
     assert n == round(400 * 2 ** (1 / ex["ratio"])) and n != 1600
+    assert halve["damping"]["particles"] is None          # a limit beyond the levels: nothing to halve
