@@ -35,10 +35,8 @@ from __future__ import annotations
 
 import argparse
 import csv
-import re
 import shutil
 import statistics
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -46,24 +44,13 @@ from pathlib import Path
 import burrow  # noqa: F401  (sets the isolated MPI singleton)
 from burrow import REPO, contact, psd
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_engine import STOCK, run  # noqa: E402  (one way to run a deck and read its loop time)
+
 HERE = Path(__file__).resolve().parent
-STOCK = Path("/usr/bin/liggghts")
 LAMMPS = Path("/usr/bin/lmp")
-LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 Z_TIP = 0.06  # m: the cone tip in the bench bed (its surface is about 0.18 m high)
 DECKS = ("in.bench_study_bed.liggghts", "in.bench_study_step.liggghts", "in.bench_study_step.lmp")
-
-
-def run(binary: Path, deck: str, cwd: Path, **var) -> tuple[float, int, int]:
-    """Loop time, steps and atoms of the deck's last run."""
-    cmd = [str(binary), "-in", deck, "-log", "none", "-echo", "none"]
-    for k, v in var.items():
-        cmd += ["-var", k, str(v)]
-    out = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, errors="replace")
-    if out.returncode != 0 or "ERROR" in out.stdout:
-        sys.exit(f"benchmark run failed ({binary} {deck} {var}):\n{out.stdout[-2500:]}{out.stderr[-1500:]}")
-    t, _, steps, atoms = LOOP.findall(out.stdout)[-1]
-    return float(t), int(steps), int(atoms)
 
 
 def study_grains(psd_scale: float = 25.0) -> dict:
