@@ -30,7 +30,7 @@ Run (the issue's validation, hours; pick a bed with ``--scale``/``--set``):
 A tiny end-to-end check (minutes; not a validation):
 
     python benchmarks/bench_symmetry.py --seeds 1 2 --allow-short --root /tmp/bsym \\
-        --set "sample.particles=800 penetration.duration_s=0.3 opening.duration_s=0.05 uplift.duration_s=0.05"
+        --set "sample.particles=800 penetration.duration_s=0.3 opening.duration_s=0.05 uplift.duration_s=0.05 study.max_inertial_number=10"
 """
 from __future__ import annotations
 

@@ -191,7 +191,8 @@ def _bench():
     return mod
 
 
-SMALL = ("sample.particles=1000 penetration.duration_s=0.2 opening.duration_s=0.02 uplift.duration_s=0.02")
+SMALL = ("sample.particles=1000 penetration.duration_s=0.2 opening.duration_s=0.02 uplift.duration_s=0.02 "
+         "study.max_inertial_number=10")
 
 
 @pytest.mark.engine
