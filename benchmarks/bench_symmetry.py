@@ -12,7 +12,8 @@ ensemble means with the whole chamber's packing-to-packing spread:
 * the cost per step (wall time per timestep of each stage).
 
 One table is printed (and written as CSV, ``--out``), with each variant's speed-up
-(summed wall time of the full domain's stages / the variant's). A variant PASSES
+(the full domain's summed stage wall time / the variant's; the bed's is reported
+apart, as it is 0 for a bed reused from an earlier run). A variant PASSES
 where every ensemble mean lies within the full domain's spread (one standard
 deviation of the mean over packings) or within 10 % of the full mean, whichever is
 wider. The costs are reported, not tested.
@@ -164,12 +165,18 @@ def compare(results: dict[str, list[dict]], tested=lambda k: not (k.startswith("
         for k, (mean, sd, sem, n) in e.items():
             f_mean, _, f_sem, _ = full.get(k, (float("nan"),) * 4)
             allowed = max(f_sem if np.isfinite(f_sem) else 0.0, TOLERANCE * abs(f_mean))
-            ok = "" if not tested(k) or mode == "full" else ("yes" if abs(mean - f_mean) <= allowed else "NO")
+            if not tested(k) or mode == "full":
+                ok = ""
+            elif not np.isfinite(f_mean):
+                ok = "n/a"   # the whole domain has no value to compare with (e.g. a deeper window)
+            else:
+                ok = "yes" if abs(mean - f_mean) <= allowed else "NO"
             table.append({"variant": mode, "metric": k, "mean": mean, "sd": sd, "sd_of_mean": sem, "packings": n,
                           "full_mean": f_mean, "allowed_difference": allowed if tested(k) else float("nan"),
                           "within": ok})
     for mode, e in ens.items():
-        wall = [k for k in e if k.startswith("wall_")]
+        # the stages' wall time (a bed reused from an earlier run costs nothing here)
+        wall = [k for k in e if k == "wall_stages_s" or k == "wall_burial_s"]
         total, total_full = sum(e[k][0] for k in wall), sum(full[k][0] for k in wall if k in full)
         table.append({"variant": mode, "metric": "speed_up", "mean": total_full / total if total > 0 else float("nan"),
                       "sd": float("nan"), "sd_of_mean": float("nan"), "packings": e[wall[0]][3] if wall else 0,
