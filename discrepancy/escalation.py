@@ -58,6 +58,7 @@ def decide(rep: dict) -> dict:
             in_play.append({"candidate": name, "parameter": par, "range": rng, "range_text": format_range(rng),
                             "beyond_limit": sides, "effective_modulus_Pa": c["effective_modulus_Pa"]})
     if named != "none":
+        in_play = []   # the verdict names an effect: nothing is left in play
         kind = named
         line = f"Verdict: `{named}` named (" + ", ".join(f"{k} = {v:.4g}" for k, v in rep["parameters"].items()) + ")"
     elif in_play:

@@ -319,7 +319,7 @@ def test_three_verdicts_and_a_rung_change(tmp_path):
     strong = W.run_all(_sized_case(tmp_path, L.EFFECTS["friction"].params(base, 22.0), "f22", sim), d,
                        tmp_path / "f22", model=model, workers=1)
     assert strong["verdict"] == "friction" and [r["particles"] for r in strong["rungs"]] == [400]
-    assert strong["escalation"]["stopped"] == "decided"
+    assert strong["escalation"]["stopped"] == "decided" and strong["in_play"] == []
     lim = strong["detection_limits"]["candidates"]["friction"]
     assert lim["below"]["theta"] < 27.0 < lim["above"]["theta"], lim
     md = (tmp_path / "f22" / "report.md").read_text().splitlines()
