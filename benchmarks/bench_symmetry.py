@@ -28,6 +28,10 @@ Run (the issue's validation, hours; pick a bed with ``--scale``/``--set``):
 
     python benchmarks/bench_symmetry.py --scale coarse --seeds 1 2 3 --out docs/paper/validation_symmetry.csv
 
+The static check as measured on 2026-12-24 (quick scale, physical density):
+
+    python benchmarks/bench_symmetry.py --static --modes full quarter --set "study.mass_scaling=1"
+
 A tiny end-to-end check (minutes; not a validation):
 
     python benchmarks/bench_symmetry.py --seeds 1 2 --allow-short --root /tmp/bsym \\

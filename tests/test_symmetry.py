@@ -231,11 +231,14 @@ def test_static_lateral_earth_pressure_quarter_times_four(tmp_path):
     buried 8 cm (wished in place) and held still while the bed settles: the lateral
     earth force on the shell (sum of its normal contact forces) x 4 against the
     whole's, within the packing spread (two standard errors of the difference).
-    About 15-25 minutes on 2 shared cores: slow."""
+    At the physical density (study.mass_scaling 1: at the quick preset's x 100, with gravity
+    / 100, the grains around the wished-in-place cavity hardly move in the burial's 0.2 s and
+    the quarter shell measured no contact at all). Measured 2026-12-24 on 2 shared cores:
+    about 30 minutes (six beds, six burials): slow."""
     if not ENGINE.exists():
         pytest.skip("engine not built")
     b = _bench()
-    res = b.run(["full", "quarter"], [1, 2, 3], "quick", tmp_path, "", str(ENGINE), True, 0.08, True,
+    res = b.run(["full", "quarter"], [1, 2, 3], "quick", tmp_path, "study.mass_scaling=1", str(ENGINE), True, 0.08, True,
                 log=lambda m: None)
     ens = {mode: b.ensemble(rows)["lateral_force_N"] for mode, rows in res.items()}
     (mf, _, ef, _), (mq, _, eq, _) = ens["full"], ens["quarter"]
