@@ -226,6 +226,7 @@ def test_small_study_runs_in_each_cut_mode(mode, tmp_path):
 
 @pytest.mark.engine
 @pytest.mark.slow
+@pytest.mark.validation
 def test_static_lateral_earth_pressure_quarter_times_four(tmp_path):
     """Three packings each of the whole quick bed and its quarter, the penetrator
     buried 8 cm (wished in place) and held still while the bed settles: the lateral
