@@ -52,8 +52,8 @@ def design(dcfg: dict, sigma3s) -> dict[str, list[dict]]:
     for pname in dcfg.get("pair_factorial", []):
         a, b = pname.split("+")
         jobs = []
-        for ta, tha in _active_levels(EFFECTS[a], base, dcfg["effects"][a]["levels"]):
-            for tb, thb in _active_levels(EFFECTS[b], base, dcfg["effects"][b]["levels"]):
+        for ta, tha in active_levels(EFFECTS[a], base, dcfg["effects"][a]["levels"]):
+            for tb, thb in active_levels(EFFECTS[b], base, dcfg["effects"][b]["levels"]):
                 # a cross point: both effects on, at E* x 1 (group names the second effect's level)
                 p = EFFECTS[b].params(EFFECTS[a].params(dict(base), tha), thb)
                 jobs += [{"group": cross_group(pname, tb), "effect": pname, "u": 0.0, "t": float(ta),
@@ -84,7 +84,7 @@ def theta_of(eff, off: float, t: float) -> float:
     return off * math.exp(t) if eff.log else t
 
 
-def _active_levels(eff, base: dict, levels) -> list[tuple[float, float]]:
+def active_levels(eff, base: dict, levels) -> list[tuple[float, float]]:
     """(t, theta) of an effect's design levels other than its off level."""
     off = eff.theta_off(base)
     return [(t_of(eff, off, th), float(th)) for th in design_levels(eff, base, levels) if abs(th - off) >= 1e-12]

@@ -198,22 +198,31 @@ def main(argv=None) -> int:
     out = Path(a.out)
     dcfg["cache_root"] = a.cache or dcfg["cache_root"] or str(out.parent / "cache")
     model = W.DemModel.from_config(dcfg)
-    rows = []
-    table_csv = out / "table.csv"
-    if table_csv.exists():  # resume: cases already done are kept
-        rows = [r for r in pd.read_csv(table_csv).to_dict(orient="records") if r["case"] not in a.cases]
-    for name in a.cases:
+
+    def one(name):
         d = dcfg
         if name in REAL and a.real_state:
             d = dict(dcfg, state=dict(dcfg["state"], match=a.real_state))
-        row = run_case(name, d, out, model, a.workers)
-        rows.append(row)
-        print(json.dumps(row), flush=True)
+        return run_case(name, d, out, model, a.workers)
+
+    run_table(out, a.cases, one, markdown)
+    return 0
+
+
+def run_table(out: Path, cases, run_one, to_markdown) -> None:
+    """Run the cases one by one into OUT/table.csv and table.md, both rewritten after each case.
+    Resume: the rows of cases in an existing table.csv that are not asked for again are kept."""
+    rows = []
+    table_csv = out / "table.csv"
+    if table_csv.exists():
+        rows = [r for r in pd.read_csv(table_csv).to_dict(orient="records") if r["case"] not in cases]
+    for name in cases:
+        rows.append(run_one(name))
+        print(json.dumps(rows[-1], default=str), flush=True)
         table = pd.DataFrame(rows)
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(table_csv, table.to_csv(index=False))
-        atomic_write_text(out / "table.md", markdown(table))
-    return 0
+        atomic_write_text(out / "table.md", to_markdown(table))
 
 
 if __name__ == "__main__":

@@ -28,11 +28,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from burrow.liggghts import atomic_write_text
 from burrow.triaxial.settings import CELL_DECKS
 
 from . import make_synthetic as MS
-from .heldout import _inside_range, _row
+from .heldout import _inside_range, _row, run_table
 
 #: effect, its theta, E* multiplier, packing seed (41-52: no test or earlier case uses them), stresses
 CASES = {
@@ -139,17 +138,7 @@ def main(argv=None) -> int:
     out = Path(a.out)
     dcfg["cache_root"] = a.cache or dcfg["cache_root"] or str(out.parent / "cache")
     model = W.DemModel.from_config(dcfg)
-    table_csv = out / "table.csv"
-    rows = []
-    if table_csv.exists():
-        rows = [r for r in pd.read_csv(table_csv).to_dict(orient="records") if r["case"] not in a.cases]
-    for name in a.cases:
-        rows.append(run_case(name, dcfg, out, model, a.workers))
-        print(json.dumps(rows[-1], default=str), flush=True)
-        table = pd.DataFrame(rows)
-        out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(table_csv, table.to_csv(index=False))
-        atomic_write_text(out / "table.md", markdown(table))
+    run_table(out, a.cases, lambda name: run_case(name, dcfg, out, model, a.workers), markdown)
     return 0
 
 

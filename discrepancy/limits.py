@@ -35,8 +35,8 @@ import numpy as np
 import pandas as pd
 
 from . import features as F
-from .design import baseline_of, t_of
-from .library import EFFECTS, design_levels
+from .design import active_levels, baseline_of, t_of
+from .library import EFFECTS
 
 #: measured noise against particle count (the file's columns: cell, particles, set, packings, sd_ratio, sd_ev)
 NOISE_TABLE = Path(__file__).with_name("noise_vs_particles.csv")
@@ -121,10 +121,7 @@ def _measure(runs: pd.DataFrame, dcfg: dict, stresses: list[float]) -> dict:
         eff = EFFECTS[name]
         off = eff.theta_off(base)
         levels = []
-        for theta in design_levels(eff, base, dcfg["effects"][name]["levels"]):
-            if abs(theta - off) < 1e-12:
-                continue
-            t = t_of(eff, off, theta)
+        for t, theta in active_levels(eff, base, dcfg["effects"][name]["levels"]):
             sel = u0 & (np.isclose(runs["t"], t, atol=1e-9)) & (
                 ((runs["group"] == name) & (runs["seed"] == seed)) | (runs["group"] == "limits")) & (
                 runs["effect"] == name)

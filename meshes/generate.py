@@ -41,7 +41,7 @@ DEFAULTS = {
 #: how the shell's lateral surface is triangulated (meshes.shell_mesh; meshes/structured.py):
 #: frontal = gmsh's Frontal-Delaunay, near-equilateral triangles of the smaller of the two
 #: chord-rule sizes; structured = a transfinite grid of parallels and meridians, each step
-#: sized on its own (about 4 x fewer triangles on the paper's shells, same deviation limit)
+#: sized on its own (2.2-2.8 x fewer triangles on the paper's shells, same deviation limit)
 SHELL_MESHES = ("frontal", "structured")
 DEFAULT_SHELL_MESH = "frontal"
 # the paper's bed: Ottawa F65 x 25, fines cut at 0.15 mm (unscaled)

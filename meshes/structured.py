@@ -8,7 +8,7 @@ axis the step is set by the chord deviation of the largest radius (a polygon of
 along the profile by the profile's own curvature (h^2 / (8 rho)), which is zero
 on a cylinder, so there only the longest edge (one smallest grain diameter,
 the diagonal included) bounds it. The frontal mesher makes near-equilateral
-triangles of the smaller of the two sizes instead, about four times as many on
+triangles of the smaller of the two sizes instead, 2.2-2.8 times as many on
 the paper's shells for the same deviation limit: every one of them costs a
 mesh wall's contact detection each step (docs/engine/profile.md).
 

@@ -104,7 +104,7 @@ properties:
           gmsh's Frontal-Delaunay, near-equilateral triangles of the smaller of the two
           chord-rule sizes (around the axis and along the profile). structured: a transfinite
           grid of parallels and meridians with each step sized on its own, under the same
-          deviation limit and longest edge: about 4 x fewer triangles on the paper's shells,
+          deviation limit and longest edge: 2.2-2.8 x fewer triangles on the paper's shells,
           and every triangle costs the mesh wall's contact detection each step
           (docs/engine/profile.md). frontal stays the default until the structured mesh's
           forces are validated over several packings (benchmarks/bench_mesh.py).
