@@ -160,16 +160,18 @@ def ensemble(rows: list[dict]) -> dict[str, tuple[float, float, float, int]]:
 
 
 def compare(results: dict[str, list[dict]], tested=lambda k: not (k.startswith("cost_") or k.startswith("wall_")
-                                                                   or k == "particles")) -> list[dict]:
-    """The table: one row per metric and variant, with the full domain's yardstick and the verdict."""
+                                                                   or k == "particles"),
+            reference: str = "full") -> list[dict]:
+    """The table: one row per metric and variant, with the reference's (the full domain's)
+    yardstick and the verdict."""
     ens = {m: ensemble(rows) for m, rows in results.items() if rows}
-    full = ens["full"]
+    full = ens[reference]
     table = []
     for mode, e in ens.items():
         for k, (mean, sd, sem, n) in e.items():
             f_mean, _, f_sem, _ = full.get(k, (float("nan"),) * 4)
             allowed = max(f_sem if np.isfinite(f_sem) else 0.0, TOLERANCE * abs(f_mean))
-            if not tested(k) or mode == "full":
+            if not tested(k) or mode == reference:
                 ok = ""
             elif not np.isfinite(f_mean):
                 ok = "n/a"   # the whole domain has no value to compare with (e.g. a deeper window)
@@ -185,7 +187,7 @@ def compare(results: dict[str, list[dict]], tested=lambda k: not (k.startswith("
         table.append({"variant": mode, "metric": "speed_up", "mean": total_full / total if total > 0 else float("nan"),
                       "sd": float("nan"), "sd_of_mean": float("nan"), "packings": e[wall[0]][3] if wall else 0,
                       "full_mean": 1.0, "allowed_difference": float("nan"), "within": ""})
-        if mode != "full":
+        if mode != reference:
             verdict = all(r["within"] != "NO" for r in table if r["variant"] == mode)
             table.append({"variant": mode, "metric": "PASS", "mean": float(verdict), "sd": float("nan"),
                           "sd_of_mean": float("nan"), "packings": e[wall[0]][3] if wall else 0,

@@ -18,6 +18,8 @@ from pathlib import Path
 from typing import Mapping
 
 from . import REPO
+from .progress import PROGRESS_FILE, Progress
+from .atomic import atomic_write_text  # noqa: F401  (the one writer of whole files; callers use liggghts.atomic_write_text)
 
 ENGINE = REPO / "results" / "engine" / "liggghts"
 STOCK_ENGINE = Path("/usr/bin/liggghts")
@@ -136,8 +138,11 @@ def remove_forced_restarts(rundir: str | os.PathLike) -> list[Path]:
 def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[str, object] | None = None,
         *, binary: str | os.PathLike | None = None, ranks: int = 1, screen_log: str | os.PathLike | None = None,
         echo: bool = True, extra_files: Mapping[str, str | os.PathLike] | None = None,
-        timeout: float | None = None) -> Path:
+        timeout: float | None = None, progress=None) -> Path:
     """Run ``deck`` inside ``rundir``; return the path of the LIGGGHTS log.
+
+    ``progress`` (a :class:`burrow.progress.Progress`, or any callable of one screen
+    line returning a line or None): its lines go to the screen log.
 
     ``extra_files`` maps names inside ``rundir`` to files that the deck reads
     (meshes, restarts); they are linked or copied there so the deck uses
@@ -160,6 +165,8 @@ def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[s
         os.symlink(Path(src).resolve(), dst)
     exe = engine_path(binary)
     cmd = command(local_deck.name, variables or {}, exe, ranks=ranks)
+    if progress is None:
+        progress = default_progress(rundir, variables or {})
     screen_path = Path(screen_log) if screen_log else rundir / "screen.log"
     screen_path.parent.mkdir(parents=True, exist_ok=True)
     remove_forced_restarts(rundir)  # an earlier interrupted run's
@@ -176,6 +183,10 @@ def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[s
                 chunks.append(line)
                 if echo:
                     sys.stderr.write(line)
+                note = progress(line) if progress else None
+                if note:
+                    screen.write(note)
+                    screen.flush()
             rc = proc.wait(timeout=timeout)
         except BaseException:
             # Ctrl-C reaches the engine too: it writes restart_forced_*.data and quits;
@@ -197,6 +208,20 @@ def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[s
         tail = "\n".join(text.strip().splitlines()[-15:])
         raise LiggghtsError(f"LIGGGHTS exited with code {rc}{where}:\n{tail}")
     return rundir / "log.liggghts"
+
+
+def default_progress(rundir: Path, variables: Mapping[str, object]):
+    """Progress of a run whose caller gives none (the bed's phases, the triaxial runs):
+    ``progress.json`` in its folder and the lines on stderr (a job's log); the target is
+    the deck's ``t_max`` when it has one (the longest time of a phase that may stop
+    earlier). None without a ``dt`` variable."""
+    if "dt" not in variables:
+        return None
+    dt = float(variables["dt"])
+    t_max = variables.get("t_max")
+    return Progress(rundir / PROGRESS_FILE, stage=rundir.name, dt_s=dt,
+                             target_steps=None if t_max is None else int(round(float(t_max) / dt)),
+                             interval_s=50.0, emit=lambda m: print(m, file=sys.stderr, flush=True))
 
 
 def read_thermo(log: str | os.PathLike) -> list[dict]:
@@ -233,11 +258,3 @@ def loop_stats(log: str | os.PathLike) -> tuple[float, int, float]:
     """(seconds in run loops, timesteps, particle-steps) of one LIGGGHTS log."""
     runs = loop_runs(log)
     return (sum(r[0] for r in runs), sum(r[2] for r in runs), float(sum(r[2] * r[3] for r in runs)))
-
-
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write a file so that a crash never leaves a partial one under its name."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(text)
-    os.replace(tmp, path)

@@ -30,6 +30,7 @@ from burrow import REPO
 from burrow import contact
 from burrow import inertial
 from burrow import liggghts
+from burrow import progress
 from burrow import symmetry
 from burrow.config import ConfigError
 
@@ -390,7 +391,7 @@ def run(cfg: dict, stage: str, case: str, *, ranks: int = 1, log: str | Path | N
 
     t0 = time.time()
     liggghts.run(p.deck, rundir, variables, binary=cfg["engine"]["binary"], ranks=ranks,
-                 screen_log=log, echo=echo, extra_files=p.extra_files)
+                 screen_log=log, echo=echo, extra_files=p.extra_files, progress=_progress(cfg, p, case))
     wall = time.time() - t0
     if (rundir / "log.liggghts").exists():
         shutil.copyfile(rundir / "log.liggghts", rundir / f"log.{part}.liggghts")
@@ -399,6 +400,20 @@ def run(cfg: dict, stage: str, case: str, *, ranks: int = 1, log: str | Path | N
     if stop_at_s is not None:
         return None
     return finish(cfg, p, state, wall)
+
+
+def _progress(cfg: dict, p: Plan, case: str) -> progress.Progress:
+    """The stage's progress lines and progress.json; the study's summary in the scale's
+    folder when this is one of the study's cases (results/{scale}/{case}/{stage})."""
+    dt = float(p.variables["dt"])
+    steps = progress.study_steps(cfg, dt)
+    order = progress.STUDY_ORDER
+    later = sum(steps[s] for s in order[order.index(p.stage) + 1:]) if p.stage in order else 0
+    study = case in cfg.get("cases", {}) and p.rundir.parent.name == case
+    return progress.Progress(p.rundir / progress.PROGRESS_FILE, stage=p.stage, case=case, dt_s=dt,
+                             target_steps=int(p.meta["steps"]), later_steps=later,
+                             cases_steps={c: sum(steps.values()) for c in cfg["cases"]} if study else None,
+                             study_dir=p.rundir.parent.parent if study else None, interval_s=50.0)
 
 
 def finish(cfg: dict, p: Plan, state: dict, wall: float) -> Path:
