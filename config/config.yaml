@@ -66,6 +66,20 @@ postprocess:
   paper_values:
     case1: {foot_force_before_opening: 36, foot_force_after_opening: 0.6, qc_fit_r2: 0.95}
     case2: {foot_force_before_opening: 37, foot_force_after_opening: 0.2, qc_fit_r2: 0.95}
+  # the criteria of summary.csv's `held` verdicts and trend rows on the findings of SPEC.md
+  # section 7 (postprocess/trends.py): foot force before opening within 30 % of the paper's,
+  # after it below 5 % of the case's own before ("opening relieves the stress around the foot"),
+  # R^2 "about 0.95" taken as >= 0.9, "similar" / "comparable" as a relative difference <= 30 %,
+  # F_exp comparable up to a 12 % increment, F_s "falls steeply over the first 0.3 mm": at least
+  # 80 % of its drop to the stable value done by 0.3 mm of uplift
+  trends:
+    foot_force_within: 0.3
+    relieved_below: 0.05
+    r2_at_least: 0.9
+    similar_within: 0.3
+    comparable_up_to_pct: 12
+    steep_span_mm: 0.3
+    steep_share: 0.8
 
 # Sample preparation: the bed every study run starts from (config/schema/sample.yaml)
 sample:

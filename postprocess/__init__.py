@@ -1,6 +1,7 @@
 """Stage package: post-processing of the study runs.
 
-- ``summary``: summary.csv (case, quantity, value, unit, paper_value);
+- ``summary``: summary.csv (case, quantity, value, unit, paper_value, held);
+- ``trends``: the held verdicts and trend rows of summary.csv (SPEC.md section 7);
 - ``figures``: Figures 4-7 of the paper;
 - ``vtk``: VTU/PVD files of particles, contacts and meshes for ParaView;
 - ``fit``: least-squares polynomial with R^2; ``section``: the vertical section

@@ -28,6 +28,14 @@ Quantities (per case; the stage each comes from in brackets):
 
 The paper's values come from the configuration (``postprocess.paper_values``),
 never from here.
+
+Column ``held`` (``postprocess/trends.py``): ``yes`` / ``no`` where a row's paper
+value has a criterion (foot force before opening within ``trends.foot_force_within``
+of the paper's, after opening below ``trends.relieved_below`` of the case's own
+before, q_c fit R^2 at least ``trends.r2_at_least``), empty otherwise. After each
+case's quantities come its ``trend_*`` rows, and at the end the two-case ones
+(case ``both``, only with both ``case1`` and ``case2``): the findings of SPEC.md
+section 7, each with the statistic its verdict is drawn from as the value.
 """
 from __future__ import annotations
 
@@ -41,9 +49,10 @@ from burrow.forces import read_forces
 from burrow.liggghts import atomic_write_text
 
 from . import layout
+from . import trends as tr
 from .fit import polyfit_r2
 
-COLUMNS = ["case", "quantity", "value", "unit", "paper_value"]
+COLUMNS = ["case", "quantity", "value", "unit", "paper_value", "held"]
 
 
 def _window(df: pd.DataFrame, frac: float, where: str) -> pd.DataFrame:
@@ -157,8 +166,10 @@ def build_summary(forces_paths: Mapping[str, Mapping[str, str | Path]], settings
     stages' ``stage_report.json``, optional) add the inertial numbers.
     """
     paper = settings.get("paper_values", {}) or {}
+    tol = settings["trends"]
     rows = []
     known: set[str] = set()
+    values: dict[str, dict[str, float]] = {}
     for case, stages in forces_paths.items():
         dfs = {s: (read_forces(stages[s], s) if s in stages else None) for s in layout.STAGES}
         try:
@@ -170,9 +181,11 @@ def build_summary(forces_paths: Mapping[str, Mapping[str, str | Path]], settings
             q += inertial_quantities(_read_reports(report_paths[case]), qc_end)
         known |= {name for name, _, _ in q}
         ref = paper.get(case, {}) or {}
+        v = values[case] = {name: value for name, value, _ in q}
         for name, value, unit in q:
-            pv = ref.get(name)
-            rows.append((case, name, value, unit, float("nan") if pv is None else float(pv)))
+            pv = float("nan") if ref.get(name) is None else float(ref[name])
+            rows.append((case, name, value, unit, pv, tr.quantity_verdict(name, value, pv, v, tol)))
+        rows += tr.case_trends(case, v, _steep_share(dfs["uplift"], v, settings), tol)
     # a paper value under a name no quantity has would silently never be compared
     for case, ref in paper.items():
         if case in forces_paths:
@@ -180,7 +193,17 @@ def build_summary(forces_paths: Mapping[str, Mapping[str, str | Path]], settings
             if unknown:
                 raise ValueError(f"postprocess.paper_values.{case}: unknown quantity name(s) {', '.join(unknown)} "
                                  f"(allowed: {', '.join(sorted(known))})")
+    rows += tr.pair_trends(values, settings)
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def _steep_share(uplift: pd.DataFrame | None, v: Mapping[str, float], settings: Mapping) -> float | None:
+    """Share of the uplift's F_s drop reached at ``trends.steep_span_mm`` (None without an uplift)."""
+    if uplift is None:
+        return None
+    start = _window(uplift, settings["stage_window_fraction"], "start")["shell_force_N"].mean()
+    return tr.drop_share(uplift["displacement_m"].to_numpy(), uplift["shell_force_N"].to_numpy(), float(start),
+                         v["shell_force_uplift_stable"], settings["trends"]["steep_span_mm"] / 1e3)
 
 
 def write_summary(table: pd.DataFrame, out: str | Path) -> None:

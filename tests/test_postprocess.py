@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 
 from burrow.dump import DumpFile, write_dump
-from postprocess import figures, layout, section
+from postprocess import figures, layout, section, trends
 from postprocess.fit import polyfit_r2, r_squared
 from postprocess.summary import COLUMNS, build_summary, first_negative, write_summary
 
@@ -21,6 +21,8 @@ SETTINGS = {
     "stage_window_fraction": 0.025, "stable_window_fraction": 0.25, "force_chain_sigma": 5,
     "force_chain_statistics": "all", "force_chain_max_width_pt": 2.5, "vtk_contacts": True,
     "paper_values": {"case1": {"foot_force_before_opening": 36, "qc_fit_r2": 0.95}},
+    "trends": {"foot_force_within": 0.3, "relieved_below": 0.05, "r2_at_least": 0.9, "similar_within": 0.3,
+               "comparable_up_to_pct": 12, "steep_span_mm": 0.3, "steep_share": 0.8},
 }
 PCOLS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "radius",
          "c_disp[1]", "c_disp[2]", "c_disp[3]"]
@@ -199,17 +201,137 @@ def test_summary_known_values(study, tmp_path):
     assert v[("case1", "foot_force_before_opening")].paper_value == 36
     assert np.isnan(v[("case2", "foot_force_before_opening")].paper_value)
     assert v[("case1", "qc_fit_r2")].unit == "-" and v[("case1", "qc_fit_c2")].unit == "kPa/m^2"
+    # held: only where a paper value has a criterion; the ordinary rows otherwise empty
+    assert v[("case1", "foot_force_before_opening")].held == "yes" and v[("case1", "qc_fit_r2")].held == "yes"
+    ordinary = table[~table["quantity"].str.startswith("trend_")]
+    assert set(ordinary["held"]) == {"", "yes"} and (ordinary["held"] != "").sum() == 2
 
     out = tmp_path / "summary.csv"
     write_summary(table, out)
     back = pd.read_csv(out)
     assert list(back.columns) == COLUMNS and len(back) == len(table)
+    assert list(back["held"].fillna("")) == list(table["held"])
     assert not (tmp_path / "summary.csv.part").exists()
 
     # an unknown quantity among the paper values is a typo that would never be compared
     bad = dict(SETTINGS, paper_values={"case1": {"foot_force_befor_opening": 36}})
     with pytest.raises(ValueError, match="unknown quantity name.*foot_force_befor_opening"):
         build_summary(paths(root), bad)
+
+
+# --------------------------------------------------------------------------- held and trends (SPEC.md section 7)
+def uplift_table(f0=3.0, slope=15000.0, stable=-1.5, d_max=2e-3) -> pd.DataFrame:
+    """F_s falling linearly from f0 at ``slope`` N/m of uplift, then flat at ``stable``."""
+    df = forces_table("uplift")
+    df["displacement_m"] = d = d_max / 0.2 * df["time_s"]
+    df["shell_force_N"] = np.maximum(f0 - slope * d, stable)
+    return df
+
+
+def case_tables(qc_shift=0.0, qc_slope=1.0, qc_noise=0.0, shell=1.0, fexp=lambda inc, f: f, before=36.0,
+                after=0.6, uplift=None, inc_max=0.2):
+    pen = forces_table("penetration")
+    d = pen["tip_depth_m"]
+    pen["tip_resistance_kPa"] = (QC[0] + qc_slope * (QC[1] * d + QC[2] * d**2) + qc_shift
+                                 + qc_noise * (-1.0) ** np.arange(len(d)))
+    pen["shell_force_N"] *= shell
+    op = forces_table("opening")
+    op["diameter_increment"] *= inc_max / 0.2
+    op["expansion_force_N"] = fexp(op["diameter_increment"], op["expansion_force_N"])
+    op["foot_force_N"] = np.interp(op["time_s"], [0, 0.01, 0.2, 0.25], [before, before, after, after])
+    return {"penetration": pen, "opening": op, "uplift": uplift_table() if uplift is None else uplift}
+
+
+def summary_of(tmp_path, tables, **settings):
+    for case, stages in tables.items():
+        for stage, df in stages.items():
+            layout.stage_dir(tmp_path, case, stage).mkdir(parents=True, exist_ok=True)
+            df.to_csv(layout.forces(tmp_path, case, stage), index=False)
+    paper = {c: {"foot_force_before_opening": 36, "foot_force_after_opening": 0.6, "qc_fit_r2": 0.95} for c in tables}
+    table = build_summary({c: {s: layout.forces(tmp_path, c, s) for s in st} for c, st in tables.items()},
+                          dict(SETTINGS, paper_values=paper, **settings))
+    assert list(table.columns) == COLUMNS
+    return {(r.case, r.quantity): r for r in table.itertuples()}, table
+
+
+PAIR_TRENDS = ["trend_cylinder_lower_tip_resistance", "trend_shell_force_similar_penetration",
+               "trend_expansion_force_comparable", "trend_expansion_force_case2_higher_beyond",
+               "trend_fusiform_anchors_sooner", "trend_fusiform_anchors_weaker"]
+CASE_TRENDS = ["trend_qc_grows_with_depth", "trend_uplift_steep_drop"]
+PAPER_ROWS = ("foot_force_before_opening", "foot_force_after_opening", "qc_fit_r2")
+
+
+def test_every_trend_holds(tmp_path):
+    # case 2: higher q_c, F_exp equal up to 12 % and higher beyond, F_s negative sooner (0.15 mm) but weaker
+    tables = {"case1": case_tables(),
+              "case2": case_tables(qc_shift=5.0, fexp=lambda inc, f: f + 40 * np.maximum(inc - 0.12, 0), before=37,
+                                   after=0.2, uplift=uplift_table(slope=20000.0, stable=-1.0))}
+    v, table = summary_of(tmp_path, tables)
+    held = lambda c, q: v[(c, q)].held  # noqa: E731
+    for c in ("case1", "case2"):
+        assert [held(c, q) for q in PAPER_ROWS] == ["yes"] * 3
+        assert [held(c, q) for q in CASE_TRENDS] == ["yes", "yes"]
+        assert v[(c, "trend_qc_grows_with_depth")].value == pytest.approx(QC[1] + QC[2] * 0.15, rel=1e-6)
+        assert v[(c, "trend_uplift_steep_drop")].value == pytest.approx(1.0)  # flat at the stable value by 0.3 mm
+    assert [held("both", q) for q in PAIR_TRENDS] == ["yes"] * 6
+    assert v[("both", "trend_cylinder_lower_tip_resistance")].value == pytest.approx(5.0)
+    assert v[("both", "trend_expansion_force_comparable")].value == pytest.approx(0.0, abs=1e-9)
+    assert v[("both", "trend_expansion_force_case2_higher_beyond")].value == pytest.approx(40 * 0.08)
+    assert v[("both", "trend_fusiform_anchors_sooner")].value == pytest.approx(0.15 - 0.2)
+    assert v[("both", "trend_fusiform_anchors_weaker")].value == pytest.approx(-0.5)
+    assert table["paper_value"][table["quantity"].str.startswith("trend_")].isna().all()
+    # the two-case rows come last; a mark above 12 % both reached is used instead of the largest increment
+    assert list(table["case"].iloc[-6:]) == ["both"] * 6
+    v16, _ = summary_of(tmp_path / "marks", tables, expansion_marks_pct=[6, 12, 16])
+    assert v16[("both", "trend_expansion_force_case2_higher_beyond")].value == pytest.approx(40 * 0.04)
+    with pytest.raises(ValueError, match="comparable_up_to_pct 12 is not one of"):
+        summary_of(tmp_path / "bad", tables, expansion_marks_pct=[10, 20])
+
+
+def test_every_trend_fails(tmp_path):
+    # case 1's q_c falls with depth (from 320 kPa); case 2: lower q_c (noisy: R^2 low), twice the shell force,
+    # F_exp 5 N lower, a foot force far from the paper's and not relieved, F_s negative later (0.3 mm) and stronger
+    tables = {"case1": case_tables(qc_shift=300.0, qc_slope=-0.01),
+              "case2": case_tables(qc_shift=-5.0, qc_noise=300.0, shell=2.0, fexp=lambda inc, f: f - 5.0, before=20.0,
+                                   after=5.0, uplift=uplift_table(slope=10000.0, stable=-3.0))}
+    v, _ = summary_of(tmp_path, tables)
+    held = lambda c, q: v[(c, q)].held  # noqa: E731
+    assert [held("case1", q) for q in CASE_TRENDS] == ["no", "yes"]
+    assert [held("case2", q) for q in PAPER_ROWS] == ["no"] * 3
+    assert held("case2", "trend_uplift_steep_drop") == "no"
+    # start: mean of 3.0, 2.8, 2.6 N; at 0.3 mm F_s = 0, stable -3 N
+    assert v[("case2", "trend_uplift_steep_drop")].value == pytest.approx(2.8 / 5.8)
+    assert [held("both", q) for q in PAIR_TRENDS] == ["no"] * 6
+    assert v[("both", "trend_shell_force_similar_penetration")].value == pytest.approx(2 / 3)
+    assert v[("both", "trend_fusiform_anchors_weaker")].value == pytest.approx(1.5)
+
+
+def test_undecidable_trends_are_empty_and_one_case_has_no_pair_rows(tmp_path):
+    # case 2: the opening stops at 10 %, F_s never turns negative; case 1's uplift stops at 0.2 mm (stable at 0.1)
+    tables = {"case1": case_tables(uplift=uplift_table(slope=45000.0, d_max=2e-4)),
+              "case2": case_tables(inc_max=0.1, uplift=uplift_table(stable=0.5))}
+    v, _ = summary_of(tmp_path, tables)
+    for c, q in [("case1", "trend_uplift_steep_drop"), ("both", "trend_expansion_force_comparable"),
+                 ("both", "trend_expansion_force_case2_higher_beyond"), ("both", "trend_fusiform_anchors_sooner")]:
+        assert v[(c, q)].held == "" and np.isnan(v[(c, q)].value), (c, q)
+    # decidable: case 2's F_s falls at once but to a positive value (no anchor); no anchor is weaker than one
+    assert v[("case2", "trend_uplift_steep_drop")].held == "no"
+    assert v[("both", "trend_fusiform_anchors_weaker")].held == "yes"
+    one, table = summary_of(tmp_path / "one", {"case1": tables["case1"]})
+    assert "both" not in set(table["case"]) and ("case1", "trend_qc_grows_with_depth") in one
+    # a case named otherwise (a sweep shape) has its own trends, never the paper's two-case ones
+    _, table = summary_of(tmp_path / "other", {"case1": tables["case1"], "shape3": tables["case2"]})
+    assert "both" not in set(table["case"])
+
+
+def test_trend_helpers():
+    assert trends.relative_difference(1.0, 3.0) == pytest.approx(1.0)
+    assert np.isnan(trends.relative_difference(0.0, 0.0)) and np.isnan(trends.relative_difference(np.nan, 1))
+    d = np.linspace(0, 1e-3, 11)
+    assert trends.drop_share(d, 2 - 4000 * d, 2.0, -2.0, 3e-4) == pytest.approx(0.3)
+    assert trends.drop_share(d, np.ones(11), 1.0, 1.5, 3e-4) == 0.0  # no drop
+    assert np.isnan(trends.drop_share(d, np.ones(11), 1.0, 0.0, 2e-3))  # not reached
+    assert [trends.verdict(True), trends.verdict(False), trends.verdict(None)] == ["yes", "no", ""]
 
 
 def test_section_and_force_chains(study):

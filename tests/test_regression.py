@@ -14,7 +14,9 @@ deviation, tolerance = max(3 sd, floor), the sign where all seeds agree, and
 whether the quantity can be checked at all) and `quick_orderings.csv` (which
 case is larger, where that holds on every seed). Here:
 
-- the table's shape is exact: the same (case, quantity) rows, units and paper values;
+- the table's shape is exact: the same (case, quantity) rows, units and paper values
+  (beyond the reference's rows: the ``held`` column and the ``trend_*`` rows of
+  ``postprocess/trends.py``, whose cases are the reference's and ``both``);
 - every checked quantity is within its tolerance of the reference;
 - every quantity with a stable sign has that sign;
 - every ordering of case 1 against case 2 that held on all seeds holds.
@@ -33,6 +35,7 @@ import pytest
 
 from burrow import REPO
 from conftest import snakemake
+from postprocess.summary import COLUMNS
 
 ENGINE = REPO / "results" / "engine" / "liggghts"
 HERE = Path(__file__).parent / "reference"
@@ -75,10 +78,19 @@ def test_spread_table_is_consistent():
     assert spread["checked"].sum() >= len(spread) // 3, "a third of the quantities should be checkable"
 
 
+def _ordinary(table: pd.DataFrame) -> pd.DataFrame:
+    """The quantities' rows, without the trend rows (postprocess/trends.py)."""
+    return table[~table["quantity"].str.startswith("trend_")]
+
+
 def test_summary_has_the_reference_rows(summary):
     ref = pd.read_csv(REFERENCE)
-    assert list(summary.columns) == ["case", "quantity", "value", "unit", "paper_value"]
-    assert sorted(map(tuple, summary[KEY].values)) == sorted(map(tuple, ref[KEY].values))
+    # the reference predates the held column and the trend rows: it keeps the first five columns
+    assert list(summary.columns) == COLUMNS and COLUMNS[:5] == list(ref.columns)[:5]
+    assert sorted(map(tuple, _ordinary(summary)[KEY].values)) == sorted(map(tuple, _ordinary(ref)[KEY].values))
+    trend = summary[summary["quantity"].str.startswith("trend_")]
+    assert set(trend["case"]) == set(ref["case"]) | {"both"}
+    assert set(summary["held"].dropna()) <= {"yes", "no"}
     merged = summary.merge(ref, on=KEY, suffixes=("", "_ref"))
     assert (merged["unit"] == merged["unit_ref"]).all()
     same_paper = (merged["paper_value"].isna() & merged["paper_value_ref"].isna()) | (

@@ -80,3 +80,63 @@ properties:
         additionalProperties:
           type: object
           additionalProperties: {type: number}
+      trends:
+        type: object
+        default: {}
+        additionalProperties: false
+        description: >-
+          Criteria of summary.csv's held column and trend rows, which decide the paper's findings
+          (SPEC.md section 7) on the study's numbers (postprocess/trends.py).
+        properties:
+          foot_force_within:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1
+            default: 0.3
+            description: >-
+              foot_force_before_opening holds when within this fraction of its paper value.
+          relieved_below:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1
+            default: 0.05
+            description: >-
+              foot_force_after_opening holds (opening relieves the stress around the foot) when
+              below this fraction of the case's own foot_force_before_opening.
+          r2_at_least:
+            type: number
+            minimum: 0
+            maximum: 1
+            default: 0.9
+            description: qc_fit_r2 holds (the paper - about 0.95) when at least this.
+          similar_within:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 2
+            default: 0.3
+            description: >-
+              Two cases' values are similar (shell force during penetration) or comparable (F_exp up
+              to comparable_up_to_pct) when |a - b| / mean(|a|, |b|) is at most this.
+          comparable_up_to_pct:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 12
+            description: >-
+              Diameter increment (percent) up to which the two cases' F_exp are comparable, beyond
+              which case 2's is higher; must be one of expansion_marks_pct.
+          steep_span_mm:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 0.3
+            description: >-
+              Uplift displacement (mm) over which F_s falls steeply to its stable value.
+          steep_share:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1
+            default: 0.8
+            description: >-
+              The steep fall holds when at least this share of F_s's drop from the start of uplift
+              to the stable value has happened at steep_span_mm (and the stable value is negative).
