@@ -165,6 +165,10 @@ def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[s
         os.symlink(Path(src).resolve(), dst)
     exe = engine_path(binary)
     cmd = command(local_deck.name, variables or {}, exe, ranks=ranks)
+    if shutil.which("stdbuf"):
+        # the engine's stdout is a pipe: line-buffered, so each thermo row (the progress) comes as it is written
+        at = cmd.index(str(exe))
+        cmd[at:at] = ["stdbuf", "-oL"]
     if progress is None:
         progress = default_progress(rundir, variables or {})
     screen_path = Path(screen_log) if screen_log else rundir / "screen.log"

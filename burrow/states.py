@@ -165,7 +165,7 @@ def restore(results: Path, states: Path, force: bool = False, log=print) -> list
     return done
 
 
-def main(argv=None) -> int:
+def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m burrow.states", description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
     for name in ("pack", "restore"):
@@ -179,7 +179,11 @@ def main(argv=None) -> int:
                                 "finished penetration)")
         else:
             p.add_argument("--force", action="store_true")
-    a = ap.parse_args(argv)
+    return ap
+
+
+def main(argv=None) -> int:
+    a = parser().parse_args(argv)
     results = Path(a.results_root) / a.scale
     states = Path(a.states) if a.states else STATES_DIR / a.scale
     try:

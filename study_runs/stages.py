@@ -390,13 +390,16 @@ def run(cfg: dict, stage: str, case: str, *, ranks: int = 1, log: str | Path | N
     liggghts.atomic_write_text(state_file, json.dumps(state, indent=1))
 
     t0 = time.time()
-    liggghts.run(p.deck, rundir, variables, binary=cfg["engine"]["binary"], ranks=ranks,
-                 screen_log=log, echo=echo, extra_files=p.extra_files, progress=_progress(cfg, p, case))
-    wall = time.time() - t0
-    if (rundir / "log.liggghts").exists():
-        shutil.copyfile(rundir / "log.liggghts", rundir / f"log.{part}.liggghts")
-    state["attempts"][-1]["wall_s"] = wall
-    liggghts.atomic_write_text(state_file, json.dumps(state, indent=1))
+    try:
+        liggghts.run(p.deck, rundir, variables, binary=cfg["engine"]["binary"], ranks=ranks,
+                     screen_log=log, echo=echo, extra_files=p.extra_files, progress=_progress(cfg, p, case))
+    finally:
+        # an interrupted attempt's wall time counts too (timing.csv sums every attempt)
+        wall = time.time() - t0
+        if (rundir / "log.liggghts").exists():
+            shutil.copyfile(rundir / "log.liggghts", rundir / f"log.{part}.liggghts")
+        state["attempts"][-1]["wall_s"] = wall
+        liggghts.atomic_write_text(state_file, json.dumps(state, indent=1))
     if stop_at_s is not None:
         return None
     return finish(cfg, p, state, wall)

@@ -459,7 +459,7 @@ def _fake_stage(folder, case, stage, wall, runs):
     for part, lines in enumerate(runs):
         text = "\n".join(f"Loop time of {t} on {p} procs for {n} steps with {a} atoms" for t, p, n, a in lines)
         (folder / f"log.{part}.liggghts").write_text("header\n" + text + "\nfooter\n")
-        attempts.append({"part": part})
+        attempts.append({"part": part, "wall_s": wall / len(runs)})
     (folder / "stage_report.json").write_text(_json.dumps({"case": case, "stage": stage, "wall_s_total": wall,
                                                            "attempts": attempts}))
     return folder / "stage_report.json"
@@ -485,6 +485,8 @@ def test_timing_table_sums_every_attempt_and_the_bed(tmp_path):
     assert (p["timesteps"], p["particle_steps"], p["attempts"], p["mpi_ranks"]) == (1000, 1e5, 2, 2)
     assert p["loop_s"] == pytest.approx(10.0 + 1e-6) and p["wall_s"] == 12.0
     assert p["particle_steps_per_s"] == pytest.approx(1e4, rel=1e-6)
+    assert p["us_per_grain_step"] == pytest.approx(100.0, rel=1e-6)   # 1e6 / 1e4 particle-steps per s
+    assert p["attempt_wall_s"] == "6.0;6.0"
     assert by["all", "sample"]["attempts"] == 2 and by["all", "sample"]["particle_steps_per_s"] == 5e4
     total = by["all", "total"]
     assert total["particle_steps"] == 1e5 + 1e5 + 200 * 50

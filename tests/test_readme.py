@@ -93,8 +93,22 @@ def test_readme_snakemake_command_plans_jobs(command, tmp_path, measured_csv):
 def test_every_other_command_is_checked():
     known = {"bash setup.sh", ".venv/bin/python -m pytest", "source .venv/bin/activate"}
     rerun = [c for c in OTHER_COMMANDS if c.startswith("cd ")]
-    assert set(OTHER_COMMANDS) - set(rerun) <= known, set(OTHER_COMMANDS) - set(rerun) - known
+    checked = set(rerun) | set(STATES_COMMANDS)
+    assert set(OTHER_COMMANDS) - checked <= known, set(OTHER_COMMANDS) - checked - known
     assert len(rerun) == 1, rerun
+
+
+STATES_COMMANDS = [c for c in OTHER_COMMANDS if c.startswith("python -m burrow.states ")]
+
+
+def test_states_commands_parse():
+    """The README's pack/restore lines are the CLI's own arguments (parsed, not run)."""
+    from burrow import states
+
+    assert {shlex.split(c)[3] for c in STATES_COMMANDS} == {"pack", "restore"}
+    for c in STATES_COMMANDS:
+        a = states.parser().parse_args(shlex.split(c)[3:])
+        assert a.scale == "paper"
 
 
 def test_setup_command():
