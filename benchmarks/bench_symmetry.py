@@ -96,11 +96,13 @@ def _stage(cfg, stage, d, sample, meshes, engine) -> dict:
 
 
 def qc_windows(pen, width: float = 0.01) -> dict:
-    """q_c averaged in tip-depth windows [k w, (k+1) w), k = 0, 1, ... (tip in the soil)."""
+    """q_c averaged in tip-depth windows [k w, (k+1) w), k = 0, 1, ... (tip in the soil); the
+    last window counts when the run covers 99 % of it (a 3-cm run whose tip stops 0.1 mm short of
+    3 cm has three windows, as every packing of it should)."""
     d = pen["tip_depth_m"].to_numpy()
     q = pen["tip_resistance_kPa"].to_numpy()
     out = {}
-    for k in range(int(math.floor(max(d.max(), 0.0) / width))):
+    for k in range(int(math.floor(max(d.max(), 0.0) / width + 0.01))):
         sel = (d >= k * width) & (d < (k + 1) * width)
         if sel.any():
             out[f"qc_{k:02d}-{k + 1:02d}cm_kPa"] = float(q[sel].mean())
