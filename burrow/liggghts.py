@@ -14,6 +14,7 @@ import re
 import shutil
 import subprocess
 import sys
+import threading
 from pathlib import Path
 from typing import Mapping
 
@@ -181,16 +182,32 @@ def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[s
                                 text=True, errors="replace", bufsize=1)
         assert proc.stdout is not None
         chunks = []
+        lock = threading.Lock()
+
+        def note(text: str | None) -> None:
+            if text:
+                with lock:
+                    screen.write(text)
+                    screen.flush()
+
+        stop = threading.Event()
+        poller = None
+        def poll_until_stopped() -> None:
+            while not stop.wait(progress.interval):
+                note(progress.poll())
+
+        if progress is not None and getattr(progress, "step_file", None) is not None:
+            # the progress from an output file, every interval, whatever the thermo interval
+            poller = threading.Thread(target=poll_until_stopped, daemon=True)
+            poller.start()
         try:
             for line in proc.stdout:
-                screen.write(line)
+                with lock:
+                    screen.write(line)
                 chunks.append(line)
                 if echo:
                     sys.stderr.write(line)
-                note = progress(line) if progress else None
-                if note:
-                    screen.write(note)
-                    screen.flush()
+                note(progress(line) if progress else None)
             rc = proc.wait(timeout=timeout)
         except BaseException:
             # Ctrl-C reaches the engine too: it writes restart_forced_*.data and quits;
@@ -202,6 +219,10 @@ def run(deck: str | os.PathLike, rundir: str | os.PathLike, variables: Mapping[s
                 proc.wait()
             remove_forced_restarts(rundir)
             raise
+        finally:
+            stop.set()
+            if poller is not None:
+                poller.join()
     text = "".join(chunks)
     where = f" in {rundir} ({local_deck.name})"
     if remove_forced_restarts(rundir) or INTERRUPT_MARK in text:

@@ -48,12 +48,39 @@ def study_steps(cfg: dict, dt_s: float) -> dict[str, int]:
     return {k: int(round(v / dt_s)) for k, v in dur.items()}
 
 
+def last_step(path: Path) -> int | None:
+    """The step (first column) of the last whole row of an output file the engine flushes
+    row by row (a ``fix ave/time`` file: ``#`` comment lines, then ``step value ...``)."""
+    try:
+        with open(path, "rb") as f:
+            f.seek(0, 2)
+            size = f.tell()
+            f.seek(max(0, size - 4096))
+            tail = f.read().decode(errors="replace")
+    except OSError:
+        return None
+    rows = [r for r in tail.split("\n")[:-1] if r.strip() and not r.startswith("#")]  # the last may be partial
+    for r in reversed(rows):
+        try:
+            return int(float(r.split()[0]))
+        except ValueError:
+            continue
+    return None
+
+
 class Progress:
-    """Callable on each screen line of the engine; returns the progress line when it is time for one."""
+    """Callable on each screen line of the engine; returns the progress line when it is time for one.
+
+    With ``step_file`` (an output the engine flushes row by row, such as a stage's
+    ``forces_raw.<part>.txt``), :meth:`poll` reads the step from it instead, so that
+    a caller polling every ``interval_s`` gets a line that often, whatever the thermo
+    interval (burrow.liggghts.run does, in a thread); the screen lines are then ignored."""
 
     def __init__(self, path: str | Path, *, stage: str, dt_s: float, target_steps: int | None,
                  case: str | None = None, later_steps: int = 0, cases_steps: dict[str, int] | None = None,
-                 study_dir: str | Path | None = None, interval_s: float = 60.0, clock=time.time, emit=None):
+                 study_dir: str | Path | None = None, interval_s: float = 60.0, clock=time.time, emit=None,
+                 step_file: str | Path | None = None):
+        self.step_file = Path(step_file) if step_file else None
         self.path = Path(path)
         self.stage, self.case = stage, case
         self.dt, self.target = float(dt_s), target_steps
@@ -67,6 +94,8 @@ class Progress:
         self.record: dict | None = None
 
     def __call__(self, line: str) -> str | None:
+        if self.step_file is not None:
+            return None
         toks = line.split()
         if not toks:
             self._in_thermo = False
@@ -81,6 +110,15 @@ class Progress:
         except ValueError:
             self._in_thermo = False
             return None
+        return self.observe(step)
+
+    def poll(self) -> str | None:
+        """The progress line from ``step_file``'s last row, when it is time for one."""
+        step = last_step(self.step_file) if self.step_file is not None else None
+        return None if step is None else self.observe(step)
+
+    def observe(self, step: int) -> str | None:
+        """The engine is at ``step`` now: the line (and the files) once ``interval_s`` has passed."""
         now = self.clock()
         if self._last is None:
             self._last = (now, step)   # the rate needs two rows

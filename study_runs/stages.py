@@ -392,7 +392,8 @@ def run(cfg: dict, stage: str, case: str, *, ranks: int = 1, log: str | Path | N
     t0 = time.time()
     try:
         liggghts.run(p.deck, rundir, variables, binary=cfg["engine"]["binary"], ranks=ranks,
-                     screen_log=log, echo=echo, extra_files=p.extra_files, progress=_progress(cfg, p, case))
+                     screen_log=log, echo=echo, extra_files=p.extra_files,
+                     progress=_progress(cfg, p, case, rundir / f"forces_raw.{part}.txt"))
     finally:
         # an interrupted attempt's wall time counts too (timing.csv sums every attempt)
         wall = time.time() - t0
@@ -405,8 +406,9 @@ def run(cfg: dict, stage: str, case: str, *, ranks: int = 1, log: str | Path | N
     return finish(cfg, p, state, wall)
 
 
-def _progress(cfg: dict, p: Plan, case: str) -> progress.Progress:
-    """The stage's progress lines and progress.json; the study's summary in the scale's
+def _progress(cfg: dict, p: Plan, case: str, step_file: Path) -> progress.Progress:
+    """The stage's progress lines and progress.json, about once a minute from the force output
+    (``step_file``, a row every output.force_interval_s); the study's summary in the scale's
     folder when this is one of the study's cases (results/{scale}/{case}/{stage})."""
     dt = float(p.variables["dt"])
     steps = progress.study_steps(cfg, dt)
@@ -416,7 +418,8 @@ def _progress(cfg: dict, p: Plan, case: str) -> progress.Progress:
     return progress.Progress(p.rundir / progress.PROGRESS_FILE, stage=p.stage, case=case, dt_s=dt,
                              target_steps=int(p.meta["steps"]), later_steps=later,
                              cases_steps={c: sum(steps.values()) for c in cfg["cases"]} if study else None,
-                             study_dir=p.rundir.parent.parent if study else None, interval_s=50.0)
+                             study_dir=p.rundir.parent.parent if study else None, interval_s=60.0,
+                             step_file=step_file)
 
 
 def finish(cfg: dict, p: Plan, state: dict, wall: float) -> Path:

@@ -78,3 +78,62 @@ def test_study_summary_longest_case(tmp_path):
     assert s["cases_left_s"]["case2"] == pytest.approx(200.0)
     assert s["study_left_s"] == pytest.approx(200.0)
     assert [r["case"] for r in s["stages"]] == ["case1"]
+
+
+def test_poll_reads_the_last_whole_row(tmp_path):
+    clock = Clock()
+    f = tmp_path / "forces_raw.0.txt"
+    f.write_text("# Time-averaged data for fix forces\n# TimeStep v_time v_fsx\n")
+    w = progress.Progress(tmp_path / "progress.json", stage="opening", dt_s=1e-6, target_steps=10_000,
+                          interval_s=60, clock=clock, step_file=f)
+    assert w.poll() is None                          # no row yet
+    assert w("Step Atoms\n") is None and w("5000 3\n") is None   # the screen is not read
+    with open(f, "a") as fh:
+        fh.write("1000 0.001 0.5\n")
+    assert w.poll() is None                          # the first row starts the rate
+    clock.t += 60
+    with open(f, "a") as fh:
+        fh.write("4000 0.004 0.5\n7000 0.0")         # a row being written is not read
+    line = w.poll()
+    assert "(step 4,000 / 10,000), 50 steps/s, stage left 2 min 00 s" in line
+    assert progress.last_step(tmp_path / "missing.txt") is None
+
+
+DECK = """units si
+atom_style sphere
+atom_modify map array sort 0 0.0
+boundary f f f
+region box block 0 1 0 1 0 1
+create_box 1 box
+create_atoms 1 single 0.5 0.5 0.5
+set atom 1 diameter 0.1 density 1000
+fix i all nve/sphere
+timestep 1e-3
+neighbor 0.05 bin
+communicate single vel yes
+variable t equal time
+fix out all ave/time 100 1 100 v_t file steps.txt
+thermo 100000
+variable k loop 6
+label l
+run 100
+shell sleep 0.25
+next k
+jump SELF l
+"""
+
+
+@pytest.mark.engine
+def test_engine_run_polls_the_step_file(engine, tmp_path):
+    """The real engine writes a row every 100 steps and sleeps between runs; the run's
+    screen log gets progress lines from the file, every interval, though no thermo row comes."""
+    from burrow import liggghts
+
+    (tmp_path / "in.poll").write_text(DECK)
+    run = tmp_path / "run"
+    w = progress.Progress(run / "progress.json", stage="test", dt_s=1e-3, target_steps=600,
+                          interval_s=0.3, step_file=run / "steps.txt")
+    liggghts.run(tmp_path / "in.poll", run, {}, binary=engine, progress=w, echo=False)
+    notes = [ln for ln in (run / "screen.log").read_text().splitlines() if ln.startswith("[progress")]
+    assert len(notes) >= 2, notes
+    assert json.loads((run / "progress.json").read_text())["target_step"] == 600
