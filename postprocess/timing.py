@@ -53,7 +53,8 @@ def stage_row(report_path: str | Path) -> dict:
         "attempts": len(attempts), "mpi_ranks": max((r[1] for r in runs), default=1),
         "particle_steps_per_s": _per_s(psteps, secs),
         # the wall time of each attempt (an interrupted run resumed), in order
-        "attempt_wall_s": ";".join(f"{float(a['wall_s']):.1f}" for a in attempts if "wall_s" in a)})
+        "attempt_wall_s": ";".join(f"{float(a.get('wall_s', a.get('interrupted_wall_s'))):.1f}" for a in attempts
+                                   if "wall_s" in a or "interrupted_wall_s" in a)})
 
 
 def bed_row(sample_report_path: str | Path) -> dict:

@@ -394,13 +394,18 @@ def run(cfg: dict, stage: str, case: str, *, ranks: int = 1, log: str | Path | N
         liggghts.run(p.deck, rundir, variables, binary=cfg["engine"]["binary"], ranks=ranks,
                      screen_log=log, echo=echo, extra_files=p.extra_files,
                      progress=_progress(cfg, p, case, rundir / f"forces_raw.{part}.txt"))
-    finally:
-        # an interrupted attempt's wall time counts too (timing.csv sums every attempt)
-        wall = time.time() - t0
-        if (rundir / "log.liggghts").exists():
-            shutil.copyfile(rundir / "log.liggghts", rundir / f"log.{part}.liggghts")
-        state["attempts"][-1]["wall_s"] = wall
+    except BaseException:
+        # an interrupted attempt's wall time counts too (timing.csv sums every attempt), under its
+        # own key: "wall_s" marks an attempt that ended by itself (resume.latest_restart trusts its
+        # restarts as whole)
+        state["attempts"][-1]["interrupted_wall_s"] = time.time() - t0
         liggghts.atomic_write_text(state_file, json.dumps(state, indent=1))
+        raise
+    wall = time.time() - t0
+    if (rundir / "log.liggghts").exists():
+        shutil.copyfile(rundir / "log.liggghts", rundir / f"log.{part}.liggghts")
+    state["attempts"][-1]["wall_s"] = wall
+    liggghts.atomic_write_text(state_file, json.dumps(state, indent=1))
     if stop_at_s is not None:
         return None
     return finish(cfg, p, state, wall)
@@ -463,7 +468,8 @@ def finish(cfg: dict, p: Plan, state: dict, wall: float) -> Path:
     G.write_stl(rundir / "shell_end.stl", shell_end, "shell")
     G.write_stl(rundir / "foot_end.stl", foot_end, "foot")
     report = dict(p.meta, stage=p.stage, case=p.case, wall_s_last_attempt=wall,
-                  wall_s_total=sum(a.get("wall_s", 0.0) for a in state["attempts"]),
+                  wall_s_total=sum(a.get("wall_s", a.get("interrupted_wall_s", 0.0))
+                                   for a in state["attempts"]),
                   attempts=state["attempts"], variables=p.variables,
                   sign_convention="vertical components positive upward (soil on penetrator); "
                                   "F_exp positive when the soil pushes the shell inward")

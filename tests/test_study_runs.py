@@ -185,6 +185,10 @@ def test_resume_takes_only_a_whole_restart(tmp_path):
     attempts = {"fingerprint": "f", "attempts": [{"part": 0, "start_step": 0, "stop_at_s": None}]}
     (rundir / "restart" / "attempts.json").write_text(json.dumps(attempts))
     assert resume.latest_restart(rundir, "opening")[0] == 400
+    # an interrupted attempt's recorded wall time (timing) does not make it one that ended by itself
+    attempts["attempts"][0]["interrupted_wall_s"] = 5.0
+    (rundir / "restart" / "attempts.json").write_text(json.dumps(attempts))
+    assert resume.latest_restart(rundir, "opening")[0] == 400
     # the partial row of step 700 was being written: the run went past 600
     (rundir / "forces_raw.0.txt").write_text("\n".join(row(s) for s in range(0, 701, 100)) + "\n")
     assert resume.latest_restart(rundir, "opening")[0] == 600
