@@ -85,8 +85,12 @@ def _stage(cfg: dict, stage: str, d: Path, bed: Path, meshes: Path, engine: str)
     return bs._stage(cfg, stage, d, bed, meshes, engine)
 
 
-def metrics(cfg: dict, root: Path, name: str, seed: int, engine: str, stages: tuple[str, ...]) -> dict:
-    """Every compared quantity and cost of one variant on one packing."""
+def metrics(cfg: dict, root: Path, name: str, seed: int, engine: str, stages: tuple[str, ...],
+            depth_from: str = "surface") -> dict:
+    """Every compared quantity and cost of one variant on one packing. ``depth_from``:
+    ``surface``, q_c against the tip's depth below the bed's mean surface (the study's
+    tip_depth_m); ``contact``, against its travel from where it first touched a grain
+    (displacement_m), the local surface at the axis."""
     from meshes.build import build
     from postprocess import summary
     from sample_prep.prepare import prepare
@@ -102,6 +106,8 @@ def metrics(cfg: dict, root: Path, name: str, seed: int, engine: str, stages: tu
         build(cfg, meshes, log=lambda m: None)
     runs = {s: _stage(cfg, s, d, bed, meshes, engine) for s in stages}
     pen = runs["penetration"]["forces"]
+    if depth_from == "contact":
+        pen = pen.assign(tip_depth_m=pen["displacement_m"])
     pp = dict(cfg["postprocess"], expansion_marks_pct=[12, 20])
     q = {k: v for k, v, _ in summary.case_quantities(pen, runs.get("opening", {}).get("forces"),
                                                       runs.get("uplift", {}).get("forces"), pp)}
@@ -132,6 +138,8 @@ def main(argv=None) -> int:
     ap.add_argument("--root", required=True, help="results root of the runs (kept: a rerun reuses them)")
     ap.add_argument("--engine", default=str(REPO / "results" / "engine" / "liggghts"))
     ap.add_argument("--out", default=None, help="the table as CSV")
+    ap.add_argument("--depth-from", choices=("surface", "contact"), default="surface",
+                    help="q_c's depth: below the bed's mean surface, or from the tip's first contact")
     a = ap.parse_args(argv)
     if "penetration" not in a.stages:
         ap.error("--stages must include penetration (Set 1 hands on the bed)")
@@ -147,7 +155,7 @@ def main(argv=None) -> int:
         for name, settings in variants:
             cfg = load_cfg(a.scale, root, seed, f"{a.common} {settings}")
             t = time.time()
-            m = metrics(cfg, root, name, seed, a.engine, stages)
+            m = metrics(cfg, root, name, seed, a.engine, stages, a.depth_from)
             results[name].append(m)
             (root / name / f"seed{seed}" / "metrics.json").write_text(json.dumps(m, indent=1) + "\n")
             print(f"[bench_approximation] {name} seed {seed}: {m['particles']} grains, {time.time() - t:.0f} s",
