@@ -71,20 +71,6 @@ def bed_key(cfg: dict) -> str:
     return hashlib.sha1(json.dumps(keep, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
-def _stage(cfg: dict, stage: str, d: Path, bed: Path, meshes: Path, engine: str) -> dict:
-    """A stage's forces and cost: read when its folder holds them (forces.csv is written last,
-    whole), else run (an interrupted run resumes from its restarts)."""
-    from burrow.forces import read_forces
-
-    rundir = d / bs.CASE / stage
-    if (rundir / "forces.csv").exists() and (rundir / "stage_report.json").exists():
-        rep = json.loads((rundir / "stage_report.json").read_text())
-        steps = int(rep["steps"])
-        return {"forces": read_forces(rundir / "forces.csv"), "wall_s": float(rep["wall_s_total"]), "steps": steps,
-                "s_per_step": float(rep["wall_s_total"]) / max(steps, 1)}
-    return bs._stage(cfg, stage, d, bed, meshes, engine)
-
-
 def metrics(cfg: dict, root: Path, name: str, seed: int, engine: str, stages: tuple[str, ...],
             depth_from: str = "surface") -> dict:
     """Every compared quantity and cost of one variant on one packing. ``depth_from``:
@@ -104,7 +90,7 @@ def metrics(cfg: dict, root: Path, name: str, seed: int, engine: str, stages: tu
     meshes = d / "meshes"
     if not (meshes / "mesh_report.csv").exists():
         build(cfg, meshes, log=lambda m: None)
-    runs = {s: _stage(cfg, s, d, bed, meshes, engine) for s in stages}
+    runs = {s: bs._stage(cfg, s, d, bed, meshes, engine) for s in stages}
     pen = runs["penetration"]["forces"]
     if depth_from == "contact":
         pen = pen.assign(tip_depth_m=pen["displacement_m"])

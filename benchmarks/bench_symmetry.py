@@ -83,12 +83,15 @@ def _prepare(cfg: dict, d: Path, engine: str) -> tuple[Path, Path, float]:
 
 
 def _stage(cfg, stage, d, sample, meshes, engine) -> dict:
-    """Run (or reuse) one stage; its forces and cost."""
+    """One stage's forces and cost: read when its folder holds them (forces.csv is written
+    last, whole), else run (an interrupted run resumes from its restarts)."""
     from burrow.forces import read_forces
     from study_runs import stages
 
-    cfg = dict(cfg, engine=dict(cfg["engine"], binary=engine))
-    path = stages.run(cfg, stage, CASE, results=d, sample_dir=sample, mesh_dir=meshes)
+    path = d / CASE / stage / "forces.csv"
+    if not (path.exists() and (path.parent / "stage_report.json").exists()):
+        cfg = dict(cfg, engine=dict(cfg["engine"], binary=engine))
+        path = stages.run(cfg, stage, CASE, results=d, sample_dir=sample, mesh_dir=meshes)
     rep = json.loads((path.parent / "stage_report.json").read_text())
     steps = int(rep["steps"])
     return {"forces": read_forces(path), "wall_s": float(rep["wall_s_total"]), "steps": steps,
