@@ -13,9 +13,15 @@ Definitions (written into the report as well):
   wall for the few spheres that the region's side cuts.
 * ``porosity_bulk``: 1 - (total solid volume) / (pi R^2 surface_z).
 * in a cut domain (``study.symmetry``, burrow/symmetry.py) the bed lies in the
-  wedge between the mirror planes, which no grain crosses: the solid volumes are
-  the same sums, the region's and the chamber's volumes are the wedge's (the
-  cylinder's / factor).
+  wedge between the mirror planes, which no grain crosses. The bulk porosity is
+  the wedge's (the cylinder's volume / factor). The core keeps a margin
+  (``core_plane_margin_d50`` x D50) from each mirror plane too: grains pack in
+  looser layers against a flat wall (measured: the first 3 mm of a half bed at
+  the paper's grains, 0.59 by centre count, against 0.40 in the whole bed), so a
+  core up to the plane would read a wedge looser than its inside is, and a
+  tuning to it would pack the inside denser than the whole chamber's. The solid
+  volume of the spheres the margin plane cuts is integrated numerically
+  (:func:`_partial_general`).
 * coordination number: 2 N_c / N over particle-particle contacts (``dump local``
   of ``compute pair/gran/local``), for the whole bed and for the particles whose
   centres are in the core; ``coordination_number`` is the core value.
@@ -29,6 +35,8 @@ import math
 from pathlib import Path
 
 import numpy as np
+
+from burrow import symmetry as sym
 
 
 def read_dump(path: str | Path) -> tuple[dict, dict]:
@@ -128,6 +136,77 @@ def solid_in_region(x, y, z, r, rc, z0, z1) -> float:
     return total
 
 
+
+#: nodes and weights of the unit ball's quadrature (:func:`_partial_general`): the
+#: centres of a 24^3 grid's cells inside the ball, the weights rescaled so that
+#: they sum to the ball's volume exactly
+_N_BALL = 24
+
+
+def _ball_nodes():
+    g = (np.arange(_N_BALL) + 0.5) / _N_BALL * 2.0 - 1.0
+    X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
+    inside = X * X + Y * Y + Z * Z <= 1.0
+    pts = np.column_stack([X[inside], Y[inside], Z[inside]])
+    return pts, 4.0 / 3.0 * np.pi / pts.shape[0]
+
+
+_BALL = _ball_nodes()
+
+
+def _partial_general(x, y, z, r, inside) -> float:
+    """Volume of one sphere inside a region given as ``inside(px, py, pz) -> bool array``
+    (quadrature on the ball's grid: about 1 % of a cut sphere's volume)."""
+    pts, w = _BALL
+    ok = inside(x + r * pts[:, 0], y + r * pts[:, 1], z + r * pts[:, 2])
+    return float(np.count_nonzero(ok) * w * r**3)
+
+
+def segment_area(rc: float, m: float, mode: str) -> float:
+    """Area of the core's cross-section: the disk r < rc within the wedge of ``mode``
+    (burrow/symmetry.py), less the strip of width m along each mirror plane."""
+    mx, my = sym.planes(mode)
+    if not (mx or my):
+        return math.pi * rc * rc
+    if m >= rc:
+        return 0.0
+
+    def F(t):  # integral of sqrt(rc^2 - t^2) dt
+        return 0.5 * (t * math.sqrt(max(rc * rc - t * t, 0.0)) + rc * rc * math.asin(min(t / rc, 1.0)))
+
+    if mx and my:   # x > m, y > m, x^2 + y^2 < rc^2
+        ym = math.sqrt(rc * rc - m * m)
+        return max(F(ym) - F(m) - m * (ym - m), 0.0)
+    # one plane (y = 0): y > m
+    return 2.0 * (F(rc) - F(m))
+
+
+def solid_in_core(x, y, z, r, rc, z0, z1, mode: str, m: float) -> float:
+    """Solid volume inside the core: the cylinder r_xy < rc, z0 < z < z1, and, in a cut
+    domain, at least m from each mirror plane."""
+    mx, my = sym.planes(mode)
+    if not (mx or my):
+        return solid_in_region(x, y, z, r, rc, z0, z1)
+    away = sym.in_wedge(x, y, mode, m + r)          # clear of the margin planes
+    total = solid_in_region(x[away], y[away], z[away], r[away], rc, z0, z1)
+    cut = (~away) & sym.in_wedge(x, y, mode, m - r)   # the margin plane cuts it
+    cut &= (np.hypot(x, y) - r < rc) & (z + r > z0) & (z - r < z1)
+
+    def inside(px, py, pz):
+        return (np.hypot(px, py) < rc) & (pz > z0) & (pz < z1) & sym.in_wedge(px, py, mode, m)
+
+    for i in np.nonzero(cut)[0]:
+        total += _partial_general(x[i], y[i], z[i], r[i], inside)
+    return total
+
+
+def in_core(x, y, z, core: dict, mode: str = "full"):
+    """True for centres inside the core region (``porosities()["core_region"]``)."""
+    x, y, z = np.asarray(x), np.asarray(y), np.asarray(z)
+    ok = (np.hypot(x, y) < core["radius_m"]) & (z > core["z_min_m"]) & (z < core["z_max_m"])
+    return ok & sym.in_wedge(x, y, mode, core.get("plane_margin_m", 0.0))
+
+
 def surface_height(x, y, z, r, R, d50, d_max) -> float:
     """Mean of the column maxima of z + r (columns 2 D50 wide, inside R - d_max)."""
     w = 2.0 * d50
@@ -146,28 +225,36 @@ def surface_height(x, y, z, r, R, d50, d_max) -> float:
 
 
 def porosities(atoms: dict, R: float, d50: float, margin_d50: float, chamber_radius: float | None = None,
-               factor: int = 1) -> dict:
+               symmetry: str = "full", plane_margin_d50: float | None = None) -> dict:
     """Core porosity inside radius R (less the margin), bulk porosity of the whole
     chamber (``chamber_radius``, default R: a refined bed measures its core in the
-    fine zone but its bulk over the chamber); ``factor`` > 1: the bed of a wedge
-    1 / factor of the cylinder (burrow/symmetry.py)."""
+    fine zone but its bulk over the chamber); ``symmetry``: the bed of a wedge,
+    1 / factor of the cylinder (burrow/symmetry.py), whose core keeps
+    ``plane_margin_d50`` x D50 (default: the wall's margin) from the mirror planes too."""
     x, y, z, r = atoms["x"], atoms["y"], atoms["z"], atoms["radius"]
     Rc = R if chamber_radius is None else chamber_radius
+    k = sym.factor(symmetry)
     d_max = 2 * float(r.max())
     zs = surface_height(x, y, z, r, Rc, d50, d_max)
     m = margin_d50 * d50
+    mp = m if plane_margin_d50 is None else plane_margin_d50 * d50
     rc, z0, z1 = R - m, m, zs - m
-    if rc <= 0 or z1 <= z0:
-        raise ValueError(f"measuring region empty: R - margin = {rc:.4g} m, z from {z0:.4g} to {z1:.4g} m")
-    v_region = math.pi * rc * rc * (z1 - z0) / factor
-    vs_core = solid_in_region(x, y, z, r, rc, z0, z1)
+    area = segment_area(rc, mp, symmetry) if rc > 0 else 0.0
+    if rc <= 0 or z1 <= z0 or area <= 0:
+        raise ValueError(f"measuring region empty: R - margin = {rc:.4g} m, z from {z0:.4g} to {z1:.4g} m"
+                         + ("" if k == 1 else f", margin {mp:.4g} m from the mirror planes"))
+    v_region = area * (z1 - z0)
+    vs_core = solid_in_core(x, y, z, r, rc, z0, z1, symmetry, mp)
     vs_all = float(np.sum(4.0 / 3.0 * np.pi * r**3))
+    core = {"radius_m": rc, "z_min_m": z0, "z_max_m": z1, "margin_m": m}
+    if k > 1:
+        core["plane_margin_m"] = mp
     return {
         "surface_z_m": zs,
         "porosity_core": 1.0 - vs_core / v_region,
-        "porosity_bulk": 1.0 - vs_all / (math.pi * Rc * Rc * zs / factor),
-        "core_region": {"radius_m": rc, "z_min_m": z0, "z_max_m": z1, "margin_m": m},
-        "particles_in_core": int(np.sum((np.hypot(x, y) < rc) & (z > z0) & (z < z1))),
+        "porosity_bulk": 1.0 - vs_all / (math.pi * Rc * Rc * zs / k),
+        "core_region": core,
+        "particles_in_core": int(np.sum(in_core(x, y, z, core, symmetry))),
     }
 
 

@@ -245,7 +245,8 @@ def run_deposit(plan: Plan, mu_deg: float, expand_restart: Path, rundir: Path, b
               binary, ranks, log, extra_files={"expand.restart": expand_restart})
     atoms, _ = measure.read_dump(rundir / "deposit.dump")
     por = measure.porosities(atoms, plan.measure_radius_m, plan.d50_m, float(s["core_margin_d50"]),
-                              plan.chamber_radius_m, sym.factor(plan.symmetry))
+                              plan.chamber_radius_m, plan.symmetry,
+                              float(s["core_plane_margin_d50"]))
     text = (rundir / "log.liggghts").read_text(errors="replace")
     m = re.search(r"DEPOSITION_DONE t ([-+0-9.eE]+) ratio ([-+0-9.eE]+)", text)
     res = {

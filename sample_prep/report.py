@@ -74,10 +74,10 @@ def measure_bed(plan: Plan, eq_dir: Path) -> dict:
     atoms, _ = measure.read_dump(eq_dir / "bed.dump")
     local, _ = measure.read_dump(eq_dir / "contacts.dump")
     por = measure.porosities(atoms, plan.measure_radius_m, plan.d50_m, float(s["core_margin_d50"]),
-                              plan.chamber_radius_m, sym.factor(plan.symmetry))
+                              plan.chamber_radius_m, plan.symmetry,
+                              float(s["core_plane_margin_d50"]))
     cr = por["core_region"]
-    rho_xy = np.hypot(atoms["x"], atoms["y"])
-    core = (rho_xy < cr["radius_m"]) & (atoms["z"] > cr["z_min_m"]) & (atoms["z"] < cr["z_max_m"])
+    core = measure.in_core(atoms["x"], atoms["y"], atoms["z"], cr, plan.symmetry)
     con, _ = measure.contacts(local, atoms, core)
     thermo = liggghts.read_thermo(eq_dir / "log.liggghts")
     m = re.search(r"EQUILIBRIUM_DONE t ([-+0-9.eE]+) ratio ([-+0-9.eE]+)",
@@ -125,6 +125,7 @@ def structure_report(plan: Plan, bed: dict) -> dict:
         "core_z_min_m": cr["z_min_m"],
         "core_z_max_m": cr["z_max_m"],
         "core_margin_m": cr["margin_m"],
+        **({"core_plane_margin_m": cr["plane_margin_m"]} if "plane_margin_m" in cr else {}),
         "coordination_number": con.get("coordination_number_core", con["coordination_number_bulk"]),
         "coordination_number_bulk": con["coordination_number_bulk"],
         "contacts": con["contacts"],

@@ -185,6 +185,8 @@ BAD_SETTINGS = [
     (["set=output.force_interval_s=.nan"], "invalid setting output.force_interval_s: nan"),
     (["set=sample.particles=.nan"], "invalid setting sample.particles: nan"),
     (["set=sample.particles=200"], "invalid setting sample.particles: 200 particles make a bed"),
+    (["set=study.symmetry=quarter sample.core_plane_margin_d50=9"],
+     "invalid setting sample.core_plane_margin_d50: 9 x D50"),
     (["set=scales.quik.sample.particles=5000"], "invalid setting scales.quik: set on the command line"),
     (["set=sample.seed=5", "set=sample.seed=6"], "invalid setting sample.seed: set twice, to 5 in set='sample.seed=5'"),
     (["set=contact.effective_modulus_Pa=2e"], "invalid setting contact.effective_modulus_Pa: '2e' is not of type"),

@@ -125,7 +125,7 @@ def test_porosity_of_a_wedge_is_that_of_the_whole():
     atoms = {"x": X[keep], "y": Y[keep], "z": Z[keep], "radius": np.full(keep.sum(), r)}
     whole = measure.porosities(atoms, R, 2 * r, 2.0)
     q = sym.in_wedge(atoms["x"], atoms["y"], "quarter")
-    part = measure.porosities({k: v[q] for k, v in atoms.items()}, R, 2 * r, 2.0, factor=4)
+    part = measure.porosities({k: v[q] for k, v in atoms.items()}, R, 2 * r, 2.0, symmetry="quarter")
     assert abs(part["porosity_core"] - whole["porosity_core"]) < 0.01
     assert abs(part["porosity_bulk"] - whole["porosity_bulk"]) < 0.01
 
@@ -245,3 +245,57 @@ def test_static_lateral_earth_pressure_quarter_times_four(tmp_path):
     (mf, _, ef, _), (mq, _, eq, _) = ens["full"], ens["quarter"]
     assert mf > 0 and mq > 0
     assert abs(mq - mf) <= 2.0 * math.hypot(ef, eq), ens
+
+
+@pytest.mark.parametrize("mode", ["half", "quarter"])
+def test_core_area_and_solid_of_a_wedge_against_monte_carlo(mode):
+    """The core's cross-section (the wedge's disk less the strips along the mirror planes)
+    and the solid volume of random spheres inside the core, against Monte Carlo points
+    (1e6 points: about 0.2 % statistical error)."""
+    from sample_prep import measure
+
+    rng = np.random.default_rng(7)
+    rc, m, z0, z1 = 0.05, 0.008, 0.01, 0.05
+    n = 1_000_000
+    px, py = rng.uniform(-rc, rc, n), rng.uniform(-rc, rc, n)
+    inside = (np.hypot(px, py) < rc) & sym.in_wedge(px, py, mode, m)
+    assert measure.segment_area(rc, m, mode) == pytest.approx(inside.mean() * 4 * rc * rc, rel=0.01)
+    # spheres scattered over the wedge, many cut by the margin planes, the wall and the slab's faces
+    k = 300
+    r = rng.uniform(0.002, 0.006, k)
+    x, y = rng.uniform(-0.06, 0.06, k), rng.uniform(-0.06, 0.06, k)
+    keep = sym.in_wedge(x, y, mode, r)
+    x, y, r = x[keep], y[keep], r[keep]
+    z = rng.uniform(0.0, 0.06, x.size)
+    got = measure.solid_in_core(x, y, z, r, rc, z0, z1, mode, m)
+    q = rng.uniform(-1, 1, (200_000, 3))
+    q = q[(q**2).sum(axis=1) <= 1]
+    want = 0.0
+    for i in range(x.size):
+        p = np.array([x[i], y[i], z[i]]) + r[i] * q
+        ok = (np.hypot(p[:, 0], p[:, 1]) < rc) & (p[:, 2] > z0) & (p[:, 2] < z1) \
+            & sym.in_wedge(p[:, 0], p[:, 1], mode, m)
+        want += ok.mean() * 4 / 3 * np.pi * r[i] ** 3
+    assert got == pytest.approx(want, rel=0.01)
+
+
+def test_core_of_a_wedge_leaves_out_the_loose_layer_on_the_plane():
+    """A lattice bed in the half domain, with its first layer along the mirror plane
+    thinned to half its grains (the loose wall layer): the core porosity, which keeps the
+    margin from the plane, reads the inside's lattice porosity; a core up to the plane
+    would read looser."""
+    from sample_prep import measure
+
+    a, r, R = 0.01, 0.0049, 0.1
+    g = (np.arange(-12, 13) + 0.5) * a
+    X, Y, Z = np.meshgrid(g, g, np.arange(0, 20) * a + 0.5 * a, indexing="ij")
+    keep = (np.hypot(X, Y) < R - a) & (Y > 0)
+    atoms = {"x": X[keep], "y": Y[keep], "z": Z[keep], "radius": np.full(keep.sum(), r)}
+    whole = measure.porosities(atoms, R, 2 * r, 2.0, symmetry="half")
+    first = atoms["y"] < a
+    thin = ~first | (np.arange(first.size) % 2 == 0)
+    loose = measure.porosities({k: v[thin] for k, v in atoms.items()}, R, 2 * r, 2.0, symmetry="half")
+    assert loose["porosity_core"] == pytest.approx(whole["porosity_core"], abs=1e-9)
+    assert loose["core_region"]["plane_margin_m"] == pytest.approx(2.0 * 2 * r)
+    assert loose["porosity_bulk"] > whole["porosity_bulk"] + 0.005
+    assert whole["particles_in_core"] == loose["particles_in_core"]

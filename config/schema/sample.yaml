@@ -244,6 +244,15 @@ properties:
         description: >-
           Measuring region: the bed minus this many D50 from the cylinder wall, the bottom and the
           surface (porosity_core is measured there).
+      core_plane_margin_d50:
+        type: number
+        minimum: 0
+        maximum: 50
+        default: 1
+        description: >-
+          In a cut domain (study.symmetry half or quarter): the measuring region keeps this many
+          D50 from each mirror plane too, out of the looser grain layer a flat wall makes. Less
+          than core_margin_d50, so that a quarter of a narrow fine zone keeps a region to measure.
       min_chamber_shell_diameters:
         type: number
         minimum: 0
