@@ -68,15 +68,18 @@ def bed_key(cfg: dict) -> str:
     agree on it share the bed of each packing."""
     keep = {k: cfg[k] for k in ("scale", "contact", "sample") if k in cfg}
     keep["symmetry"] = cfg.get("study", {}).get("symmetry", "full")
+    if keep["symmetry"] == "full":   # a whole bed never reads it (added 24 Dec: earlier beds keep their key)
+        keep["sample"] = {k: v for k, v in keep["sample"].items() if k != "core_plane_margin_d50"}
     return hashlib.sha1(json.dumps(keep, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
 def metrics(cfg: dict, root: Path, name: str, seed: int, engine: str, stages: tuple[str, ...],
             depth_from: str = "surface") -> dict:
     """Every compared quantity and cost of one variant on one packing. ``depth_from``:
-    ``surface``, q_c against the tip's depth below the bed's mean surface (the study's
-    tip_depth_m); ``contact``, against its travel from where it first touched a grain
-    (displacement_m), the local surface at the axis."""
+    ``surface``, q_c against the tip's depth below the bed's surface (the study's
+    tip_depth_m, the surface by today's definition: :func:`surface_now`); ``contact``,
+    against its travel from where it first touched a grain (displacement_m), the local
+    surface at the axis."""
     from meshes.build import build
     from postprocess import summary
     from sample_prep.prepare import prepare
@@ -92,8 +95,11 @@ def metrics(cfg: dict, root: Path, name: str, seed: int, engine: str, stages: tu
         build(cfg, meshes, log=lambda m: None)
     runs = {s: bs._stage(cfg, s, d, bed, meshes, engine) for s in stages}
     pen = runs["penetration"]["forces"]
+    shift = surface_now(bed, report) - float(report["surface_z_m"])
     if depth_from == "contact":
         pen = pen.assign(tip_depth_m=pen["displacement_m"])
+    elif shift:
+        pen = pen.assign(tip_depth_m=pen["tip_depth_m"] + shift)
     pp = dict(cfg["postprocess"], expansion_marks_pct=[12, 20])
     q = {k: v for k, v, _ in summary.case_quantities(pen, runs.get("opening", {}).get("forces"),
                                                       runs.get("uplift", {}).get("forces"), pp)}
@@ -104,12 +110,29 @@ def metrics(cfg: dict, root: Path, name: str, seed: int, engine: str, stages: tu
         if k in q:
             m[k] = q[k]
     m["porosity_core"] = float(report["porosity_core"])
+    m["surface_shift_mm"] = 1e3 * shift
     for s, r in runs.items():
         m[f"cost_{s}_ms_per_step"] = 1e3 * r["s_per_step"]
     m["wall_stages_s"] = sum(r["wall_s"] for r in runs.values())
     m["cost_bed_loop_s"] = float(report["liggghts_loop_time_s"])
     m["particles"] = int(report["particles"])
     return m
+
+
+def surface_now(bed: Path, report: dict) -> float:
+    """The bed's surface by the current definition (sample_prep.measure), re-measured from
+    its bed.dump: a bed prepared before a change of the definition (24 Dec: a refined bed's
+    surface became its fine zone's) is compared at today's depths. The runs are not redone:
+    the tip's height is the same, only the depth's origin moves (tip_depth_m + the shift)."""
+    from sample_prep import measure
+
+    atoms, _ = measure.read_dump(bed / "bed.dump")
+    m = float(report["core_margin_m"])
+    d50 = float(report["d50_m"])
+    por = measure.porosities(atoms, float(report["core_radius_m"]) + m, d50, m / d50,
+                             float(report["chamber_radius_m"]), report.get("symmetry", "full"),
+                             float(report.get("core_plane_margin_m", d50)) / d50)
+    return float(por["surface_z_m"])
 
 
 def main(argv=None) -> int:
@@ -148,7 +171,7 @@ def main(argv=None) -> int:
                   flush=True)
     table = bs.compare(results, reference=ref_name,
                        tested=lambda k: not (k.startswith("cost_") or k.startswith("wall_")
-                                             or k in ("particles", "porosity_core")))
+                                             or k in ("particles", "porosity_core", "surface_shift_mm")))
     bs.print_table(table)
     if a.out:
         bs.write_table(table, Path(a.out))

@@ -5,13 +5,20 @@ Definitions (written into the report as well):
 * ``surface_z_m``: the cross-section inside r < R - d_max is cut into square
   columns of side 2 x D50; in each column the highest particle top (z + r) is
   taken; the surface is the mean of those column maxima (the mean height of the
-  top layer's tops).
+  top layer's tops). In a refined bed R is the fine zone's radius and d_max its
+  largest grain: the surface the penetrator meets, the study's depth reference.
+  The fine zone stands above the coarse annulus (measured at the paper's grains,
+  0.15 m chamber, 4 cm zone: the tip's first contact 6-15 mm above the chamber's
+  mean surface, against 0-3.3 mm in uniform beds), so a chamber-wide mean would
+  put every depth of the study that far too shallow. ``surface_chamber_z_m``:
+  the same over the whole chamber (inside its R - d_max), the height of the bulk
+  porosity.
 * measuring region (``core``): r < R - m, m < z < surface_z - m, with m =
   ``core_margin_d50`` x D50; ``porosity_core`` = 1 - (solid volume inside the
   region) / (region volume). The solid volume inside is computed exactly for
   the two planes (spherical caps) and by a 2-D quadrature across the cylinder
   wall for the few spheres that the region's side cuts.
-* ``porosity_bulk``: 1 - (total solid volume) / (pi R^2 surface_z).
+* ``porosity_bulk``: 1 - (total solid volume) / (pi R_chamber^2 surface_chamber_z).
 * in a cut domain (``study.symmetry``, burrow/symmetry.py) the bed lies in the
   wedge between the mirror planes, which no grain crosses. The bulk porosity is
   the wedge's (the cylinder's volume / factor). The core keeps a margin
@@ -235,7 +242,12 @@ def porosities(atoms: dict, R: float, d50: float, margin_d50: float, chamber_rad
     Rc = R if chamber_radius is None else chamber_radius
     k = sym.factor(symmetry)
     d_max = 2 * float(r.max())
-    zs = surface_height(x, y, z, r, Rc, d50, d_max)
+    zs_chamber = surface_height(x, y, z, r, Rc, d50, d_max)
+    zs = zs_chamber
+    if R < Rc:   # a refined bed: the surface the penetrator meets is the fine zone's own
+        zone = np.hypot(x, y) < R
+        d_zone = 2 * float(r[zone].max()) if np.any(zone) else d_max
+        zs = surface_height(x, y, z, r, R, d50, d_zone)
     m = margin_d50 * d50
     mp = m if plane_margin_d50 is None else plane_margin_d50 * d50
     rc, z0, z1 = R - m, m, zs - m
@@ -252,7 +264,8 @@ def porosities(atoms: dict, R: float, d50: float, margin_d50: float, chamber_rad
     return {
         "surface_z_m": zs,
         "porosity_core": 1.0 - vs_core / v_region,
-        "porosity_bulk": 1.0 - vs_all / (math.pi * Rc * Rc * zs / k),
+        "porosity_bulk": 1.0 - vs_all / (math.pi * Rc * Rc * zs_chamber / k),
+        "surface_chamber_z_m": zs_chamber,
         "core_region": core,
         "particles_in_core": int(np.sum(in_core(x, y, z, core, symmetry))),
     }

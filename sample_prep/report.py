@@ -125,6 +125,7 @@ def structure_report(plan: Plan, bed: dict) -> dict:
         "core_z_min_m": cr["z_min_m"],
         "core_z_max_m": cr["z_max_m"],
         "core_margin_m": cr["margin_m"],
+        "surface_chamber_z_m": por["surface_chamber_z_m"],
         **({"core_plane_margin_m": cr["plane_margin_m"]} if "plane_margin_m" in cr else {}),
         "coordination_number": con.get("coordination_number_core", con["coordination_number_bulk"]),
         "coordination_number_bulk": con["coordination_number_bulk"],
@@ -215,7 +216,8 @@ def study_interface_report(plan: Plan, surface_z_m: float) -> dict:
         "shell_diameter_m": plan.shell_diameter_m,
         "shell_diameter_source": plan.penetrator_source,
         "surface_z_m": surface_z_m,
-        "surface_definition": "mean over 2xD50 square columns (inside R - d_max) of the highest particle top z + r",
+        "surface_definition": "mean over 2xD50 square columns (inside R - d_max) of the highest particle top z + r; "
+                              "in a refined bed over the fine zone (R its radius, d_max its largest grain)",
         "skin_m": plan.skin_m,
         "box": "x, y in [-1.01 R, 1.01 R], z in [-0.01 R, H + 0.01 R], boundary f f f",
         "box_m": {"xlo": -1.01 * R, "xhi": 1.01 * R, "ylo": -1.01 * R, "yhi": 1.01 * R,

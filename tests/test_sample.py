@@ -516,3 +516,20 @@ def test_killed_preparation_resumes(engine, tmp_path):
     assert resumed["particles"] == full["particles"] == 300
     assert (cut / "bed.dump").read_bytes() == (tmp_path / "full" / "bed.dump").read_bytes()
     assert resumed["porosity_core"] == full["porosity_core"] and resumed["porosity_bulk"] == full["porosity_bulk"]
+
+
+def test_surface_of_a_refined_bed_is_the_fine_zones():
+    """A lattice bed whose fine zone (r < 6) stands 2 layers above its coarse annulus: the
+    surface the study measures depth from is the fine zone's top, the bulk porosity's
+    height the chamber's mean; a uniform bed (R = the chamber's) keeps one surface."""
+    g = np.arange(-15, 16, dtype=float)
+    X, Y, Z = np.meshgrid(g, g, np.arange(0.5, 30.5), indexing="ij")
+    rho = np.hypot(X, Y)
+    keep = (rho < 14.5) & ((rho < 6) | (Z < 28))
+    atoms = {"x": X[keep], "y": Y[keep], "z": Z[keep], "radius": np.full(keep.sum(), 0.5)}
+    por = measure.porosities(atoms, R=6.0, d50=1.0, margin_d50=1, chamber_radius=15.0)
+    assert por["surface_z_m"] == pytest.approx(30.0)
+    assert 28.0 < por["surface_chamber_z_m"] < 28.5    # the annulus's 28, the zone's columns a little above
+    assert por["core_region"]["z_max_m"] == pytest.approx(29.0)
+    uniform = measure.porosities(atoms, R=15.0, d50=1.0, margin_d50=1)
+    assert uniform["surface_z_m"] == uniform["surface_chamber_z_m"]
