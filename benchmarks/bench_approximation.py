@@ -68,7 +68,9 @@ def bed_key(cfg: dict) -> str:
     agree on it share the bed of each packing."""
     keep = {k: cfg[k] for k in ("scale", "contact", "sample") if k in cfg}
     keep["symmetry"] = cfg.get("study", {}).get("symmetry", "full")
-    if keep["symmetry"] == "full":   # a whole bed never reads it (added 24 Dec: earlier beds keep their key)
+    if keep["symmetry"] == "full" or keep["sample"].get("deposition_friction_deg") is not None:
+        # the mirror planes' measuring margin (added 24 Dec) shapes a bed only through the tuning:
+        # a whole bed, or one at a fixed friction, keeps its earlier key
         keep["sample"] = {k: v for k, v in keep["sample"].items() if k != "core_plane_margin_d50"}
     return hashlib.sha1(json.dumps(keep, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
@@ -131,7 +133,7 @@ def surface_now(bed: Path, report: dict) -> float:
     d50 = float(report["d50_m"])
     por = measure.porosities(atoms, float(report["core_radius_m"]) + m, d50, m / d50,
                              float(report["chamber_radius_m"]), report.get("symmetry", "full"),
-                             float(report.get("core_plane_margin_m", d50)) / d50)
+                             float(report.get("core_plane_margin_m", 0.5 * d50)) / d50)
     return float(por["surface_z_m"])
 
 

@@ -181,7 +181,9 @@ def segment_area(rc: float, m: float, mode: str) -> float:
     def F(t):  # integral of sqrt(rc^2 - t^2) dt
         return 0.5 * (t * math.sqrt(max(rc * rc - t * t, 0.0)) + rc * rc * math.asin(min(t / rc, 1.0)))
 
-    if mx and my:   # x > m, y > m, x^2 + y^2 < rc^2
+    if mx and my:   # x > m, y > m, x^2 + y^2 < rc^2: empty unless the corner (m, m) is inside
+        if 2.0 * m * m >= rc * rc:
+            return 0.0
         ym = math.sqrt(rc * rc - m * m)
         return max(F(ym) - F(m) - m * (ym - m), 0.0)
     # one plane (y = 0): y > m

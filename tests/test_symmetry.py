@@ -260,6 +260,9 @@ def test_core_area_and_solid_of_a_wedge_against_monte_carlo(mode):
     px, py = rng.uniform(-rc, rc, n), rng.uniform(-rc, rc, n)
     inside = (np.hypot(px, py) < rc) & sym.in_wedge(px, py, mode, m)
     assert measure.segment_area(rc, m, mode) == pytest.approx(inside.mean() * 4 * rc * rc, rel=0.01)
+    # a margin that leaves nothing: the quarter's corner (m, m) outside the disk, the half's strip wider than it
+    assert measure.segment_area(rc, 0.75 * rc, "quarter") == 0.0
+    assert measure.segment_area(rc, rc, "half") == 0.0
     # spheres scattered over the wedge, many cut by the margin planes, the wall and the slab's faces
     k = 300
     r = rng.uniform(0.002, 0.006, k)
@@ -296,6 +299,6 @@ def test_core_of_a_wedge_leaves_out_the_loose_layer_on_the_plane():
     thin = ~first | (np.arange(first.size) % 2 == 0)
     loose = measure.porosities({k: v[thin] for k, v in atoms.items()}, R, 2 * r, 2.0, symmetry="half")
     assert loose["porosity_core"] == pytest.approx(whole["porosity_core"], abs=1e-9)
-    assert loose["core_region"]["plane_margin_m"] == pytest.approx(2.0 * 2 * r)
+    assert loose["core_region"]["plane_margin_m"] == pytest.approx(2.0 * 2 * r)   # the wall's margin by default
     assert loose["porosity_bulk"] > whole["porosity_bulk"] + 0.005
     assert whole["particles_in_core"] == loose["particles_in_core"]

@@ -248,11 +248,13 @@ properties:
         type: number
         minimum: 0
         maximum: 50
-        default: 1
+        default: 0.5
         description: >-
           In a cut domain (study.symmetry half or quarter): the measuring region keeps this many
-          D50 from each mirror plane too, out of the looser grain layer a flat wall makes. Less
-          than core_margin_d50, so that a quarter of a narrow fine zone keeps a region to measure.
+          D50 from each mirror plane too, out of the loose first grain layer a flat wall makes
+          (measured in a half bed at the paper's grains: the first 0.53 D50 at porosity 0.59 by
+          centre count, the next 0.53 D50 at 0.37, against 0.40 in the whole bed). Less than
+          core_margin_d50, so that a quarter of a narrow fine zone keeps a region to measure.
       min_chamber_shell_diameters:
         type: number
         minimum: 0
