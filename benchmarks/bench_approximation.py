@@ -128,6 +128,8 @@ def surface_now(bed: Path, report: dict) -> float:
     the tip's height is the same, only the depth's origin moves (tip_depth_m + the shift)."""
     from sample_prep import measure
 
+    if "surface_chamber_z_m" in report:   # measured by today's definition already
+        return float(report["surface_z_m"])
     atoms, _ = measure.read_dump(bed / "bed.dump")
     m = float(report["core_margin_m"])
     d50 = float(report["d50_m"])
