@@ -17,10 +17,10 @@ from __future__ import annotations
 from burrow import config
 from meshes import checks as _mesh_checks  # noqa: F401
 from discrepancy import checks as _discrepancy_checks  # noqa: F401
-from sample_prep import checks as _sample_checks  # noqa: F401
-from study_runs import checks as _study_checks  # noqa: F401
+from sample import checks as _sample_checks  # noqa: F401
+from study import checks as _study_checks  # noqa: F401
 from sweep import shapes as _sweep_checks  # noqa: F401
-from burrow_cycle import checks as _cycle_checks  # noqa: F401
+from cycle import checks as _cycle_checks  # noqa: F401
 
 #: every stage's cross-field checks, in registration order
 ALL = config.registered_checks()

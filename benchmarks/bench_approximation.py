@@ -84,7 +84,7 @@ def metrics(cfg: dict, root: Path, name: str, seed: int, engine: str, stages: tu
     surface at the axis."""
     from meshes.build import build
     from postprocess import summary
-    from sample_prep.prepare import prepare
+    from sample.prepare import prepare
 
     bed = root / "beds" / bed_key(cfg) / f"seed{seed}"
     report_path = bed / "sample_report.json"
@@ -122,11 +122,11 @@ def metrics(cfg: dict, root: Path, name: str, seed: int, engine: str, stages: tu
 
 
 def surface_now(bed: Path, report: dict) -> float:
-    """The bed's surface by the current definition (sample_prep.measure), re-measured from
+    """The bed's surface by the current definition (sample.measure), re-measured from
     its bed.dump: a bed prepared before a change of the definition (24 Dec: a refined bed's
     surface became its fine zone's) is compared at today's depths. The runs are not redone:
     the tip's height is the same, only the depth's origin moves (tip_depth_m + the shift)."""
-    from sample_prep import measure
+    from sample import measure
 
     if "surface_chamber_z_m" in report:   # measured by today's definition already
         return float(report["surface_z_m"])

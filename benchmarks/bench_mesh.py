@@ -34,7 +34,7 @@ from burrow import REPO
 from burrow import config as burrow_config
 from meshes import build as mesh_build
 from meshes import generate
-from study_runs import stages
+from study import stages
 
 LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on", re.M)
 

@@ -38,7 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_refinement as bref  # noqa: E402  (the same config and smoothing)
 
 from meshes import build as mesh_build  # noqa: E402
-from study_runs import stages  # noqa: E402
+from study import stages  # noqa: E402
 
 
 def _penetration(cfg: dict, case: str, out: Path, bed: Path, meshes: Path, ranks: int) -> tuple[float, Path]:

@@ -6,11 +6,13 @@ a table: total wall time, the time inside the engine, the rest (Snakemake's DAG
 and scheduling, the Python drivers, meshing, post-processing) and its share,
 with a per-rule breakdown.
 
-    python benchmarks/bench_pipeline.py --run          # rerun the quick study (--forceall, 1 core), then measure
-    python benchmarks/bench_pipeline.py [--log FILE]   # measure an earlier run (default: the latest log with 'all')
+    python benchmarks/bench_pipeline.py --run               # rerun the quick study (--forceall, 2 cores), then measure
+    python benchmarks/bench_pipeline.py --run --cores 1     # the same on 1 core: job times add up to the wall time
+    python benchmarks/bench_pipeline.py [--log FILE]        # measure an earlier run (default: the latest log with 'all')
 
-Run it with --cores 1 runs (the default of --run) so that job times add up to
-the wall time; under parallel jobs the shares are per job-second instead.
+The headline is the wall time of `snakemake --cores N` (the README's command is N = 2),
+from its first job to its last. Under parallel jobs the shares are per job-second.
+Run it on a quiet machine: other jobs on the cores lengthen every stage.
 """
 from __future__ import annotations
 
@@ -96,14 +98,15 @@ def latest_log(min_jobs: int = 5) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--run", action="store_true", help="rerun the quick study first (snakemake --forceall --cores 1 all)")
+    ap.add_argument("--run", action="store_true", help="rerun the quick study first (snakemake --forceall --cores N all)")
+    ap.add_argument("--cores", type=int, default=2, help="with --run: snakemake's --cores (default 2, the README's)")
     ap.add_argument("--log", type=Path, default=None)
     ap.add_argument("--scale", default="quick")
     ap.add_argument("--results-root", type=Path, default=REPO / "results", help="the pipeline's results_root")
     args = ap.parse_args(argv)
     if args.run:
         before = set((REPO / ".snakemake" / "log").glob("*.snakemake.log"))
-        subprocess.run([str(Path(sys.executable).with_name("snakemake")), "--cores", "1", "--forceall",
+        subprocess.run([str(Path(sys.executable).with_name("snakemake")), "--cores", str(args.cores), "--forceall",
                         "--config", f"scale={args.scale}", f"results_root={args.results_root}", "--", "all"],
                        cwd=REPO, check=True)
         new = sorted(set((REPO / ".snakemake" / "log").glob("*.snakemake.log")) - before)

@@ -38,9 +38,9 @@ from burrow import REPO
 from burrow import config as burrow_config
 from meshes import build as mesh_build
 from postprocess import timing
-from sample_prep import plan as sample_plan
-from sample_prep.prepare import prepare
-from study_runs import stages
+from sample import plan as sample_plan
+from sample.prepare import prepare
+from study import stages
 
 def smoothed(x: np.ndarray, y: np.ndarray, grid: np.ndarray, window_m: float) -> np.ndarray:
     """Moving average of y over a window of x, on a given grid."""

@@ -60,7 +60,7 @@ def study_grains(psd_scale: float = 25.0) -> dict:
     r_min, r_max = float(d[0]) / 2, float(d[-1]) / 2
     kr = contact.kratio(0.2, "ks_over_kn")
     dt = contact.timestep(0.2, r_min, 2650.0, 2.0e8, kr)
-    # the study's neighbour skin: sample.skin_d50 (0.25) x D50 (sample_prep.plan)
+    # the study's neighbour skin: sample.skin_d50 (0.25) x D50 (sample.plan)
     skin = 0.25 * psd.d50(p) * 1e-3
     return {"d": [float(x) for x in d], "r_min": r_min, "r_max": r_max, "dt": dt, "kratio": kr, "skin": skin}
 

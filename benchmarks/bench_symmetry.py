@@ -69,7 +69,7 @@ def load_cfg(scale: str, mode: str, seed: int, root: Path, extra: str = "") -> d
 def _prepare(cfg: dict, d: Path, engine: str) -> tuple[Path, Path, float]:
     """Bed and meshes of one variant and packing in ``d``; the bed's wall time."""
     from meshes.build import build
-    from sample_prep.prepare import prepare
+    from sample.prepare import prepare
 
     t = time.time()
     sample = d / "sample"
@@ -86,7 +86,7 @@ def _stage(cfg, stage, d, sample, meshes, engine) -> dict:
     """One stage's forces and cost: read when its folder holds them (forces.csv is written
     last, whole), else run (an interrupted run resumes from its restarts)."""
     from burrow.forces import read_forces
-    from study_runs import stages
+    from study import stages
 
     path = d / CASE / stage / "forces.csv"
     if not (path.exists() and (path.parent / "stage_report.json").exists()):

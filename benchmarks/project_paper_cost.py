@@ -40,8 +40,8 @@ from pathlib import Path
 from burrow import REPO
 from burrow import config as burrow_config
 from postprocess import timing
-from sample_prep import plan as sample_plan
-from study_runs.smk import STAGES as STUDY
+from sample import plan as sample_plan
+from study.smk import STAGES as STUDY
 
 
 def penetration_cost(work: Path, variant: str) -> tuple[int, float, int]:

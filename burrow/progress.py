@@ -40,7 +40,7 @@ def fmt_duration(seconds: float | None) -> str:
 
 def study_steps(cfg: dict, dt_s: float) -> dict[str, int]:
     """Timesteps of each Set 1 and Set 2 stage of one case at the timestep ``dt_s``
-    (the stages' own durations, as study_runs.stages plans them)."""
+    (the stages' own durations, as study.stages plans them)."""
     dur = {"penetration": float(cfg["penetration"]["duration_s"]),
            "burial": float(cfg["burial"]["settle_s"]) + float(cfg["burial"]["relax_s"]),
            "opening": float(cfg["opening"]["duration_s"]),

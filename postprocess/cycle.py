@@ -34,9 +34,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from burrow_cycle.driver import PHASES  # noqa: E402
-from burrow_cycle.forces import read_forces  # noqa: E402
-from study_runs.forces import read_csv as read_stage_forces  # noqa: E402
+from cycle.driver import PHASES  # noqa: E402
+from cycle.forces import read_forces  # noqa: E402
+from study.forces import read_csv as read_stage_forces  # noqa: E402
 
 PHASE_COLOURS = {"shell_opens": "#d9ead3", "foot_probes": "#cfe2f3", "foot_dilates": "#fff2cc",
                  "shell_closes": "#f4cccc", "shell_pulled": "#d9d2e9", "foot_contracts": "#fce5cd"}

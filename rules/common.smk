@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 from postprocess import layout as pp_layout
-from study_runs import smk as study_smk
+from study import smk as study_smk
 
 # every output lives under the results root (setting results_root); the engine
 # lives where engine.binary says (tests share one built engine)

@@ -2,7 +2,7 @@
 # buried state (the burial's final.restart, reused when it exists), N cycles of
 # shell opens / foot probes / foot dilates / shell closes / shell pulled down /
 # foot contracts. Deck liggghts_inputs/in.cycle.liggghts (one run per phase),
-# driver burrow_cycle/driver.py, summary and figure postprocess/cycle.py.
+# driver cycle/driver.py, summary and figure postprocess/cycle.py.
 # `snakemake --cores 2 cycle` runs every case. Outputs in results/{scale}/{case}/cycle/.
 CYCLE_CFG = dict(STUDY_CFG, cycle=CFG["cycle"])
 CYCLE_DIR = f"{RESULTS}/{{case}}/cycle"
@@ -13,7 +13,7 @@ rule cycle_run:
         "../envs/burrow.yaml"
     input:
         **study_smk.inputs(RESULTS, ENGINE, MESH_DIR),
-        cycle_code=sorted(str(p) for p in Path("burrow_cycle").glob("*.py")),
+        cycle_code=sorted(str(p) for p in Path("cycle").glob("*.py")),
         deck="liggghts_inputs/in.cycle.liggghts",
         state=f"{RESULTS}/{{case}}/burial/final.restart",
         penetration=f"{RESULTS}/{{case}}/penetration/stage_report.json",
@@ -31,7 +31,7 @@ rule cycle_run:
         cfg=CYCLE_CFG,
     threads: RANKS
     script:
-        "../burrow_cycle/jobs.py"
+        "../cycle/jobs.py"
 
 
 rule cycle_summary:

@@ -2,7 +2,7 @@
 # burial.method push = Set 1's end state, remove = wished in place), shell
 # opening, shell uplift; each stage starts from the previous one's
 # final.restart. Decks liggghts_inputs/in.{burial,opening,uplift}.liggghts,
-# driver study_runs. `snakemake study` runs Sets 1 and 2 for every case.
+# driver study. `snakemake study` runs Sets 1 and 2 for every case.
 
 # burial.method push starts from Set 1's end state, remove from the bed
 BURIAL_STATE = (
@@ -30,7 +30,7 @@ rule burial:
         cfg=STUDY_CFG,
     threads: RANKS
     script:
-        "../study_runs/jobs.py"
+        "../study/jobs.py"
 
 
 rule opening:
@@ -51,7 +51,7 @@ rule opening:
         cfg=STUDY_CFG,
     threads: RANKS
     script:
-        "../study_runs/jobs.py"
+        "../study/jobs.py"
 
 
 rule uplift:
@@ -72,7 +72,7 @@ rule uplift:
         cfg=STUDY_CFG,
     threads: RANKS
     script:
-        "../study_runs/jobs.py"
+        "../study/jobs.py"
 
 
 rule study:

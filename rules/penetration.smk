@@ -1,5 +1,5 @@
 # Stage: study runs, Set 1 (SPEC §5): direct penetration of each case from the
-# prepared bed. Deck liggghts_inputs/in.penetration.liggghts, driver study_runs
+# prepared bed. Deck liggghts_inputs/in.penetration.liggghts, driver study
 # (derives the -var values, resumes from restart/ after an interruption, writes
 # forces.csv last). Outputs in results/{scale}/{case}/penetration/.
 # STUDY_CASES, STUDY_CFG, study_smk (path helpers) and MESH_DIR: rules/common.smk.
@@ -23,4 +23,4 @@ rule penetration:
         cfg=STUDY_CFG,
     threads: RANKS
     script:
-        "../study_runs/jobs.py"
+        "../study/jobs.py"

@@ -1,6 +1,6 @@
 # Stage: sample. The bed every study run starts from: generation + radius
 # expansion, gravity deposition with a tuned friction, friction back, damping
-# off, quasi-static equilibrium (sample_prep/prepare.py; decks in liggghts_inputs/).
+# off, quasi-static equilibrium (sample/prepare.py; decks in liggghts_inputs/).
 # `snakemake --cores 2 sample` prepares the `quick` bed; --config scale=medium|paper.
 
 SAMPLE_DIR = f"{RESULTS}/sample"
@@ -16,7 +16,7 @@ rule prepare_sample:
             "liggghts_inputs/in.sample_deposit.liggghts",
             "liggghts_inputs/in.sample_equilibrate.liggghts",
         ],
-        code=["sample_prep/prepare.py", "sample_prep/plan.py", "sample_prep/measure.py", "sample_prep/report.py",
+        code=["sample/prepare.py", "sample/plan.py", "sample/measure.py", "sample/report.py",
               "burrow/psd.py"],
     output:
         restart=f"{SAMPLE_DIR}/bed.restart",
@@ -35,7 +35,7 @@ rule prepare_sample:
         f"{SAMPLE_DIR}/prepare_sample.log",
     threads: RANKS
     script:
-        "../sample_prep/jobs.py"
+        "../sample/jobs.py"
 
 
 rule sample:

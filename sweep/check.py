@@ -20,7 +20,7 @@ from burrow import symmetry as sym
 from burrow.liggghts import atomic_write_text
 from meshes import generate
 from meshes.profile import MM, Penetrator
-from study_runs.geometry import read_stl
+from study.geometry import read_stl
 
 from . import shapes
 

@@ -7,7 +7,7 @@ from pathlib import Path
 from burrow import snakejob
 from meshes import generate
 from meshes.profile import penetrator
-from study_runs import stages
+from study import stages
 from sweep import check
 
 

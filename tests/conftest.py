@@ -11,7 +11,7 @@ pipeline a test runs goes under a temporary results root (the setting
   to reuse the quick bed between sessions).
 * ``quick_bed``: the ``quick`` bed in ``<results_root>/quick/sample`` (bed.restart,
   bed.data, bed.dump, contacts.dump, sample_report.json, psd.png), prepared by
-  ``sample_prep.prepare.prepare`` once per session, or reused when the report's
+  ``sample.prepare.prepare`` once per session, or reused when the report's
   fingerprint (sample/contact settings, the sample decks and code) matches.
   Returns a namespace: ``dir``, ``restart``, ``data``, ``dump``, ``contacts``,
   ``report_path``, ``report`` (the parsed JSON), ``cfg`` (the resolved config).
@@ -75,7 +75,7 @@ def results_root(tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def quick_bed(engine, results_root) -> SimpleNamespace:
     from burrow import config
-    from sample_prep.prepare import fingerprint, prepare
+    from sample.prepare import fingerprint, prepare
 
     cfg = config.load(overrides={"scale": "quick", "results_root": str(results_root)})
     out = results_root / "quick" / "sample"

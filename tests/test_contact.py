@@ -68,7 +68,7 @@ def test_timestep_honours_mass_scaling():
 def test_stages_share_the_rule():
     """sample preparation and the study runs call the same function on their own density:
     the study's is the material's x study.mass_scaling, whatever the bed was prepared at."""
-    from study_runs import stages
+    from study import stages
 
     cfg = {"contact": {"timestep_fraction": 0.2, "effective_modulus_Pa": E, "stiffness_ratio": 2.0,
                        "stiffness_ratio_reading": "kn_over_ks", "density_kg_m3": 2650.0},

@@ -31,10 +31,10 @@ from burrow import REPO
 from burrow import config as burrow_config
 from burrow.config import ConfigError
 from postprocess import cycle as pcycle
-from burrow_cycle import driver as cycle
-from burrow_cycle.forces import read_forces
+from cycle import driver as cycle
+from cycle.forces import read_forces
 from conftest import snakemake
-from study_runs import geometry as G
+from study import geometry as G
 
 ENGINE = REPO / "results" / "engine" / "liggghts"
 CASE = "case1"

@@ -352,7 +352,7 @@ def test_loading_the_configuration_imports_no_stage_code_nor_scipy():
         "from burrow import config\n"
         "import yaml\n"
         "cfg = config.resolve(yaml.safe_load(config.DEFAULT_CONFIG.read_text()))\n"
-        "assert not {'meshes', 'sample_prep', 'study_runs', 'discrepancy', 'sweep', 'burrow_cycle', 'calibration',\n"
+        "assert not {'meshes', 'sample', 'study', 'discrepancy', 'sweep', 'cycle', 'calibration',\n"
         "            'postprocess', 'stage_checks'} & set(sys.modules), sorted(sys.modules)\n"
         "assert 'scipy' not in sys.modules, sorted(m for m in sys.modules if m.startswith('scipy'))\n"
         "import stage_checks  # every stage's checks, collected above the stages\n"
@@ -363,7 +363,7 @@ def test_loading_the_configuration_imports_no_stage_code_nor_scipy():
     assert p.returncode == 0 and "ok quick" in p.stdout, p.stdout + p.stderr
 
 
-STAGE_PACKAGES = {"meshes", "discrepancy", "sample_prep", "study_runs", "sweep", "burrow_cycle", "calibration",
+STAGE_PACKAGES = {"meshes", "discrepancy", "sample", "study", "sweep", "cycle", "calibration",
                   "postprocess"}
 
 

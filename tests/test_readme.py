@@ -139,7 +139,7 @@ def test_deck_rerun_command_names_real_paths():
     root, scale, case, stage = folder.parts
     cfg = bconfig.load()
     assert root == cfg["results_root"] and scale in cfg["scales"] and case in cfg["cases"]
-    from study_runs.stages import STAGES
+    from study.stages import STAGES
 
     assert stage in STAGES and deck == f"in.{stage}.liggghts" and (REPO / "liggghts_inputs" / deck).exists()
     # the engine path, taken from the run folder, is engine.binary

@@ -17,7 +17,7 @@ import pytest
 from burrow import config
 from burrow import psd as psdmod
 from burrow.config import ConfigError
-from sample_prep import plan as planmod
+from sample import plan as planmod
 
 # a chamber wide enough for two zones of the quick grading (D about 0.21 m)
 WIDE = dict(particles=6000, bed_height_to_diameter=0.8)
@@ -132,8 +132,8 @@ def test_paper_scale_is_refined_and_the_uniform_bed_is_a_setting():
 
 @pytest.mark.engine
 def test_small_refined_bed_deposits_with_its_zones_apart(engine, tmp_path):
-    from sample_prep import measure
-    from sample_prep.prepare import prepare
+    from sample import measure
+    from sample.prepare import prepare
 
     small = dict(particles=2500, bed_height_to_diameter=1.2, refinement_radius_m=0.03, coarse_factor=1.5,
                  deposition_friction_deg=7.0, deposition_time_s=0.15, equilibrium_time_s=0.02,
@@ -186,10 +186,10 @@ def test_coarse_scale_buries_the_whole_penetrator_above_the_floor_check():
 
 
 def test_clearance_counts_the_radii_of_the_grains_that_are_there():
-    """The floor and wall clearances (study_runs.geometry): a uniform bed keeps the
+    """The floor and wall clearances (study.geometry): a uniform bed keeps the
     old rule (4 largest radii); a refined bed counts the fine zone below the tip in
     the fine radius, and its width to the wall zone by zone."""
-    from study_runs import geometry as G
+    from study import geometry as G
 
     uniform = {"r_max_m": 0.01}
     assert G.axis_r_max(uniform) == 0.01

@@ -19,7 +19,7 @@ import pytest
 
 from burrow import config
 from burrow import psd as psdmod
-from sample_prep import measure, plan as planmod
+from sample import measure, plan as planmod
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -98,7 +98,7 @@ def test_bad_settings_stop_before_liggghts(override, key, tmp_path):
     configuration that bypassed the loader (it must stop before the engine is looked up)."""
     import copy
 
-    from sample_prep.prepare import prepare
+    from sample.prepare import prepare
 
     pattern = key.replace(".", r"\.")
     with pytest.raises(config.ConfigError, match=pattern):
@@ -242,7 +242,7 @@ def test_quick_bed_psd(quick_bed):
 
 @pytest.mark.engine
 def test_quick_bed_final_state(quick_bed):
-    from sample_prep.report import final_state
+    from sample.report import final_state
 
     log = quick_bed.dir / "work" / "equilibrate" / "log.liggghts"
     st = final_state(log)
@@ -303,7 +303,7 @@ run 200
 @pytest.mark.engine
 def test_same_seed_same_bed(engine, tmp_path):
     """Bit-identical in serial: a reduced bed (300 particles, fixed friction, short times) twice."""
-    from sample_prep.prepare import prepare
+    from sample.prepare import prepare
 
     small = dict(particles=300, deposition_friction_deg=7.0, deposition_time_s=0.08, equilibrium_time_s=0.01,
                  expansion_stages=4, core_margin_d50=1)
@@ -337,7 +337,7 @@ def test_same_seed_same_bed(engine, tmp_path):
 def test_friction_tuning_brackets_and_converges(monkeypatch, tmp_path):
     """The search on a stand-in porosity(friction) law (monotone, like the DEM's): within tolerance,
     and every trial inside the bracket."""
-    from sample_prep import prepare as prep
+    from sample import prepare as prep
 
     law = lambda mu: 0.37 + 0.0035 * mu + 0.00004 * mu**2  # noqa: E731  (0.412 at about 10.6 deg)
     calls = []
@@ -368,7 +368,7 @@ def test_friction_tuning_brackets_and_converges(monkeypatch, tmp_path):
 
 
 def test_final_state_reader(tmp_path):
-    from sample_prep.report import final_state
+    from sample.report import final_state
 
     log = tmp_path / "log.liggghts"
     log.write_text(
@@ -385,7 +385,7 @@ def test_final_state_reader(tmp_path):
 
 # ---------------------------------------------------------------- resume (no engine)
 def test_resume_point_is_the_latest_whole_one(tmp_path):
-    from sample_prep.prepare import resume_point
+    from sample.prepare import resume_point
 
     assert resume_point(tmp_path / "absent") is None
     for name in ("resume.1.4.restart", "resume.2.10.restart", "resume.2.3.restart", "resume.part",
@@ -399,7 +399,7 @@ def test_resume_point_is_the_latest_whole_one(tmp_path):
 def test_tuning_rerun_keeps_completed_trials(monkeypatch, tmp_path):
     """An interruption during the second deposition trial: the rerun takes the first
     trial from its record (not redone) and runs the second at the same friction."""
-    from sample_prep import prepare as prep
+    from sample import prepare as prep
 
     law = lambda mu: 0.37 + 0.0035 * mu  # noqa: E731
     calls = []
@@ -453,7 +453,7 @@ def _killed_preparation(out: Path, sample: dict, wait_for: str, timeout: float =
     # floats in fixed point: YAML reads "1e-06" as a string
     sets = [f"--set=sample.{k}={v:.12f}" if isinstance(v, float) else f"--set=sample.{k}={v}"
             for k, v in sample.items()]
-    proc = subprocess.Popen([sys.executable, "-m", "sample_prep.prepare", "--out", str(out), "--scale", "quick",
+    proc = subprocess.Popen([sys.executable, "-m", "sample.prepare", "--out", str(out), "--scale", "quick",
                              *sets], cwd=REPO, start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     t0 = time.time()
@@ -486,7 +486,7 @@ def test_killed_preparation_resumes(engine, tmp_path):
     """
     import re
 
-    from sample_prep.prepare import prepare
+    from sample.prepare import prepare
 
     cfg = quick_cfg(**RESUME_BED)
     with warnings.catch_warnings():

@@ -15,7 +15,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 GROUND = "burrow"
-STAGE_PACKAGES = frozenset({"meshes", "discrepancy", "sample_prep", "study_runs", "sweep", "burrow_cycle",
+STAGE_PACKAGES = frozenset({"meshes", "discrepancy", "sample", "study", "sweep", "cycle",
                             "calibration", "postprocess"})
 MAX_LINES = 600
 #: folders that hold no code of the project (besides every hidden one: .venv, .git, .snakemake)
@@ -203,7 +203,7 @@ def test_no_module_over_600_lines():
 def test_the_graph_sees_the_project():
     """The graph holds the stages' modules and their imports, late ones included."""
     g = import_graph(REPO)
-    assert {"burrow.config", "discrepancy.workflow", "sample_prep.prepare", "tests.test_structure"} <= set(g)
+    assert {"burrow.config", "discrepancy.workflow", "sample.prepare", "tests.test_structure"} <= set(g)
     assert "discrepancy.fits" in g["discrepancy.adaptive"]          # from .fits import fit
     assert "discrepancy.report" in g["discrepancy.workflow"]        # imported inside run_all
     assert "burrow.config" in g["tests.test_discrepancy"]           # from burrow import config

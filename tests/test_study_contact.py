@@ -31,7 +31,7 @@ def test_calibrated_contact_takes_the_most_probable_values():
 
 
 def test_study_job_runs_with_the_calibrated_contact(tmp_path, monkeypatch):
-    from study_runs import jobs, stages
+    from study import jobs, stages
 
     (tmp_path / "calibration.json").write_text(json.dumps(DOC))
     seen = {}

@@ -34,8 +34,8 @@ from burrow.config import ConfigError
 from meshes import build as mesh_build
 from meshes.profile import penetrator
 from postprocess import sweep as pp_sweep
-from study_runs import smk as study_smk
-from study_runs import stages
+from study import smk as study_smk
+from study import stages
 from sweep import check, shapes
 
 ENGINE = REPO / "results" / "engine" / "liggghts"

@@ -4,7 +4,7 @@ Engine-free: the rule (burrow/symmetry.py), the cut meshes (part volume x factor
 = the whole's within 0.5 %), the wedge's bed plan, the forces x factor, the cut
 stem of the cycle, the section on the mirror plane. With the engine: a small
 study runs in each cut mode (the whole chamber's is the quick study of
-tests/test_study_runs.py), and (slow) the static check: a bed at rest around a
+tests/test_study.py), and (slow) the static check: a bed at rest around a
 buried, unmoving penetrator gives the same lateral earth force on the quarter
 shell x 4 as on the whole shell, within the packing spread.
 """
@@ -88,7 +88,7 @@ def test_cut_meshes_volume_times_factor_is_the_whole():
 
 @pytest.mark.parametrize("refined", [False, True])
 def test_wedge_bed_plan(refined):
-    from sample_prep.plan import make_plan
+    from sample.plan import make_plan
 
     extra = {"sample": {"refinement_radius_m": 0.025, "coarse_factor": 1.5, "core_margin_d50": 1.0}} if refined else {}
     full = make_plan(quick("full", **extra))
@@ -116,7 +116,7 @@ def test_wedge_bed_plan(refined):
 def test_porosity_of_a_wedge_is_that_of_the_whole():
     """Spheres on a lattice in the chamber, and the quarter of them that lies in the
     wedge (none touching a plane): the same porosity within the lattice's granularity."""
-    from sample_prep import measure
+    from sample import measure
 
     a, r, R = 0.01, 0.0049, 0.1
     g = (np.arange(-12, 13) + 0.5) * a
@@ -131,7 +131,7 @@ def test_porosity_of_a_wedge_is_that_of_the_whole():
 
 
 def test_forces_times_factor_and_the_raw_sums():
-    from study_runs import forces as F
+    from study import forces as F
 
     raw = np.array([[0, 0.0, *[0.0] * 8], [10, 0.01, *[0.0] * 8]])
     c = np.zeros((2, 15))
@@ -153,7 +153,7 @@ def test_forces_times_factor_and_the_raw_sums():
 
 
 def test_cycle_stem_is_cut():
-    from burrow_cycle.driver import stem_triangles
+    from cycle.driver import stem_triangles
 
     whole = stem_triangles(0.01, 0.0, 0.05, 48)
     for mode in CUT:
@@ -202,7 +202,7 @@ def test_small_study_runs_in_each_cut_mode(mode, tmp_path):
     if not ENGINE.exists():
         pytest.skip("engine not built")
     from burrow.forces import read_forces
-    from sample_prep import measure
+    from sample import measure
 
     b = _bench()
     cfg = b.load_cfg("quick", mode, 1, tmp_path, SMALL)
@@ -252,7 +252,7 @@ def test_core_area_and_solid_of_a_wedge_against_monte_carlo(mode):
     """The core's cross-section (the wedge's disk less the strips along the mirror planes)
     and the solid volume of random spheres inside the core, against Monte Carlo points
     (1e6 points: about 0.2 % statistical error)."""
-    from sample_prep import measure
+    from sample import measure
 
     rng = np.random.default_rng(7)
     rc, m, z0, z1 = 0.05, 0.008, 0.01, 0.05
@@ -287,7 +287,7 @@ def test_core_of_a_wedge_leaves_out_the_loose_layer_on_the_plane():
     thinned to half its grains (the loose wall layer): the core porosity, which keeps the
     margin from the plane, reads the inside's lattice porosity; a core up to the plane
     would read looser."""
-    from sample_prep import measure
+    from sample import measure
 
     a, r, R = 0.01, 0.0049, 0.1
     g = (np.arange(-12, 13) + 0.5) * a

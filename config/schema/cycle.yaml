@@ -1,7 +1,7 @@
 # Stage: the full burrowing cycle with shell contraction (issue 15): from
 # Set 2's buried state, N cycles of six phases (shell opens, foot probes,
 # foot dilates, shell closes, shell pulled down, foot contracts).
-# Deck liggghts_inputs/in.cycle.liggghts, driver burrow_cycle/driver.py.
+# Deck liggghts_inputs/in.cycle.liggghts, driver cycle/driver.py.
 properties:
   cycle:
     type: object

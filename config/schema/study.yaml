@@ -1,6 +1,6 @@
 # Stage: study runs (SPEC §5-§7): Set 1 direct penetration; Set 2 burial,
 # shell opening, shell uplift. Decks: liggghts_inputs/in.{penetration,burial,
-# opening,uplift}.liggghts; driver: study_runs/.
+# opening,uplift}.liggghts; driver: study/.
 properties:
   study:
     type: object

@@ -2,7 +2,7 @@
 
 Usage (what ``snakemake --cores 2 sample`` runs)::
 
-    python -m sample_prep.prepare --out results/quick/sample [--config-file config/config.yaml]
+    python -m sample.prepare --out results/quick/sample [--config-file config/config.yaml]
         [--set sample.particles=500 ...] [--scale quick]
 
 Stages (decks in ``liggghts_inputs/``):
@@ -24,7 +24,7 @@ Stages (decks in ``liggghts_inputs/``):
    bed.data, dumps.
 
 Then the bed is measured and reported (``sample_report.json``, ``psd.png``:
-:mod:`sample_prep.report`).
+:mod:`sample.report`).
 
 Resume: the phases run in ``<out>/work/<phase>/`` and write resume points every
 ``sample.restart_interval_s``; a rerun with the same fingerprint keeps every
@@ -53,9 +53,9 @@ from burrow import REPO
 from burrow import config as burrow_config
 from burrow import liggghts
 from burrow import symmetry as sym
-from sample_prep import measure
-from sample_prep.plan import Plan, make_plan, penetrator_size, write_data_file
-from sample_prep.report import (cost_report, hand_on, history_report, measure_bed, psd_figure, psd_report,
+from sample import measure
+from sample.plan import Plan, make_plan, penetrator_size, write_data_file
+from sample.report import (cost_report, hand_on, history_report, measure_bed, psd_figure, psd_report,
                                refinement_report, run_cost, structure_report, study_interface_report,
                                zone_masks)
 
@@ -375,9 +375,9 @@ def fingerprint(cfg: dict) -> str:
     h.update(json.dumps(penetrator_size(cfg)).encode())
     if sym.mode_of(cfg) != sym.DEFAULT:  # a whole bed's fingerprint as before
         h.update(json.dumps(sym.record(sym.mode_of(cfg))).encode())
-    for f in (DECK_EXPAND, DECK_DEPOSIT, DECK_EQUILIBRATE, REPO / "sample_prep" / "prepare.py",
-              REPO / "sample_prep" / "plan.py", REPO / "sample_prep" / "measure.py",
-              REPO / "sample_prep" / "report.py", REPO / "burrow" / "psd.py"):
+    for f in (DECK_EXPAND, DECK_DEPOSIT, DECK_EQUILIBRATE, REPO / "sample" / "prepare.py",
+              REPO / "sample" / "plan.py", REPO / "sample" / "measure.py",
+              REPO / "sample" / "report.py", REPO / "burrow" / "psd.py"):
         h.update(f.read_bytes())
     return h.hexdigest()[:16]
 

@@ -1,6 +1,6 @@
 """The burrowing cycle's forces: the rows of forces.csv from a phase's engine output (the force on each body
 and the stem, the radial push of each dilating surface, the actuators' power), the slip of the grains along
-a held anchor, and forces.csv written and read back. ``p`` is a phase of :func:`burrow_cycle.driver.phases`.
+a held anchor, and forces.csv written and read back. ``p`` is a phase of :func:`cycle.driver.phases`.
 """
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from burrow import liggghts
-from study_runs import forces as F
+from study import forces as F
 
 STEM = 2                      # mesh index of the foot's stem in the deck's wall/gran list
 CSV_COLUMNS = ["time_s", "step", "cycle", "phase", "shell_z_m", "foot_z_m", "shell_dr_m", "foot_dr_m",

@@ -141,7 +141,7 @@ def overlap_variables(profile_csv: str | Path, z_tip: float, clearance: float = 
     zk, rk, err = knots(profile_csv, segments)
     pad = err + clearance
     lines = [
-        "# particles that overlap the penetrator (written by study_runs.geometry)",
+        "# particles that overlap the penetrator (written by study.geometry)",
         f"variable zrel atom z-({_f(z_tip)})",
     ]
     terms = []

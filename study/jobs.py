@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from burrow import contact, snakejob
-from study_runs import stages
+from study import stages
 
 
 def _stage(input, output, params, wildcards, log, **_):

@@ -8,7 +8,7 @@ run folder `results/{scale}/{case}/{stage}/`.
 Resume: the deck writes restart files every `output.restart_interval_s` into
 `restart/`; `restart/attempts.json` records a fingerprint of the deck and its
 variables (and the input files). A rerun with the same fingerprint resumes from
-the latest whole restart file (`study_runs.resume`), running only the remaining steps, and its force output
+the latest whole restart file (`study.resume`), running only the remaining steps, and its force output
 (one file per attempt) is merged with the earlier attempts'; a rerun with a
 different fingerprint starts over. After a successful run the restart files are
 removed (final.restart hands the state on to the next stage).

@@ -16,8 +16,8 @@ import math
 from burrow import psd as psdmod
 from burrow import symmetry as sym
 from burrow.config import ConfigError, register_check
-from sample_prep import measure
-from sample_prep.plan import check_settings, geometry
+from sample import measure
+from sample.plan import check_settings, geometry
 
 
 @register_check
@@ -28,7 +28,7 @@ def check_sample(cfg: dict) -> None:
 
 
 def check_measuring_region(cfg: dict) -> None:
-    """The measuring region of the expected bed is not empty (sample_prep.measure.porosities)."""
+    """The measuring region of the expected bed is not empty (sample.measure.porosities)."""
     s = cfg["sample"]
     p = psdmod.scaled(float(s["psd_scale_factor"]), s["truncate_below_mm"])
     d50 = psdmod.d50(p) * 1e-3

@@ -35,9 +35,9 @@ import pytest
 from burrow import REPO
 from burrow import config as burrow_config
 from burrow.config import ConfigError
-from study_runs import forces as F
-from study_runs import geometry as G
-from study_runs import resume, stages
+from study import forces as F
+from study import geometry as G
+from study import resume, stages
 
 from conftest import snakemake
 
@@ -376,7 +376,7 @@ def _killed_stage(stage: str, results: Path, sample_dir: Path, mesh_dir: Path, t
 
     code = ("import json, sys, yaml\n"
             "from burrow import config as c\n"
-            "from study_runs import stages\n"
+            "from study import stages\n"
             "raw = c.deep_merge(yaml.safe_load(open('config/config.yaml')), {'scale': 'quick'})\n"
             "cfg = c.resolve(c.deep_merge(raw, json.loads(sys.argv[1])))\n"
             f"stages.run(cfg, {stage!r}, {CASE!r}, results=sys.argv[2], duration_s={RESUME_SHORT!r}, "

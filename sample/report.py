@@ -1,7 +1,7 @@
 """The prepared bed's report: what the equilibrated bed measures, how it was made, what it cost, and
 what the study decks need around bed.restart (``sample_report.json``), with its PSD figure.
 
-Read by :func:`sample_prep.prepare.prepare` after the last phase; the study reads the report.
+Read by :func:`sample.prepare.prepare` after the last phase; the study reads the report.
 """
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ import numpy as np
 from burrow import liggghts
 from burrow import psd as psdmod
 from burrow import symmetry as sym
-from sample_prep import measure
-from sample_prep.plan import Plan
+from sample import measure
+from sample.plan import Plan
 
 
 def final_state(log_path: Path) -> dict:

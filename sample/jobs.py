@@ -1,10 +1,10 @@
 """Snakemake job of rule prepare_sample (rules/sample.smk): the bed every study run
-starts from (sample_prep/prepare.py). The convention and the log: burrow/snakejob.py."""
+starts from (sample/prepare.py). The convention and the log: burrow/snakejob.py."""
 # (no "from __future__" import: Snakemake prepends its preamble to this script)
 from pathlib import Path
 
 from burrow import snakejob
-from sample_prep.prepare import prepare
+from sample.prepare import prepare
 
 
 def prepare_sample(input, output, params, **_):

@@ -41,9 +41,9 @@ from burrow import liggghts
 from burrow import symmetry as sym
 from burrow.config import ConfigError
 
-from burrow_cycle.forces import anchor_slip, phase_rows, raw_forces, write_forces
-from study_runs import geometry as G
-from study_runs import resume, stages
+from cycle.forces import anchor_slip, phase_rows, raw_forces, write_forces
+from study import geometry as G
+from study import resume, stages
 
 DECK = REPO / "liggghts_inputs" / "in.cycle.liggghts"
 PHASES = ("shell_opens", "foot_probes", "foot_dilates", "shell_closes", "shell_pulled", "foot_contracts")
@@ -105,7 +105,7 @@ def phases(cfg: dict) -> list[Phase]:
 
 def check_settings(cfg: dict) -> None:
     """Checks that need only the settings (registered with burrow.config in
-    burrow_cycle/checks.py): the bodies never overlap, no radius below its initial one,
+    cycle/checks.py): the bodies never overlap, no radius below its initial one,
     whole output intervals."""
     if "cycle" not in cfg:
         return

@@ -1,4 +1,4 @@
-"""Command line: ``python -m study_runs STAGE CASE [--scale quick] [--ranks N]``.
+"""Command line: ``python -m study STAGE CASE [--scale quick] [--ranks N]``.
 
 Runs (or resumes) one stage of one case with config/config.yaml, like the
 Snakemake rules do; prints the path of the forces.csv it wrote.
@@ -15,7 +15,7 @@ from . import stages
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m study_runs", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m study", description=__doc__.splitlines()[0])
     ap.add_argument("stage", choices=stages.STAGES)
     ap.add_argument("case")
     ap.add_argument("--scale", default=None, help="quick | medium | paper (default: config.yaml)")

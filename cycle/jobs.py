@@ -5,7 +5,7 @@ burrow/snakejob.py."""
 from pathlib import Path
 
 from burrow import snakejob
-from burrow_cycle import driver as cycle
+from cycle import driver as cycle
 
 
 def cycle_run(input, output, params, wildcards, log, **_):
