@@ -18,10 +18,16 @@ SHA-256, the bed's or the stage's fingerprint, the commit that made it).
 
 ``restore`` unpacks the parts whose files are missing, checks them against the
 manifest, and gives them the current time, in the stages' order, so that
-Snakemake takes them as up to date (it has no metadata of them to rerun by):
+Snakemake takes them as up to date (it has no metadata of them to rerun by).
+Because Snakemake then never asks whether a restored part still fits the code,
+``restore`` asks first: a part whose packed fingerprint is not the one the
+current code and settings make (``current``) is stale and is not restored, and
+neither is any stage part after a stale bed or meshes; those stages run again.
+The current fingerprints come from the stages, which the ground does not import,
+so the command line lives above them, in the top-level ``stage_states``:
 
-    python -m burrow.states pack --scale paper            # after a stage boundary
-    python -m burrow.states restore --scale paper         # on a new machine, after setup.sh
+    python -m stage_states pack --scale paper             # after a stage boundary
+    python -m stage_states restore --scale paper          # on a new machine, after setup.sh
     snakemake --cores 2 paper --config scale=paper         # goes on from there
 """
 from __future__ import annotations
@@ -35,6 +41,7 @@ import sys
 import tarfile
 import time
 from pathlib import Path
+from typing import Callable
 
 from . import REPO
 from .atomic import atomic_write_text
@@ -127,20 +134,51 @@ def _order(parts) -> list[str]:
     return sorted(parts, key=lambda p: (ORDER.index(p) if p in ORDER else len(ORDER), p))
 
 
-def restore(results: Path, states: Path, force: bool = False, log=print) -> list[str]:
+#: part -> the fingerprint the current code and settings give it (None: it has none to check)
+Current = Callable[[str], "str | None"]
+
+
+def stale(part: str, entry: dict, current: Current) -> str | None:
+    """Why a packed part does not fit the current code and settings, or None if it does."""
+    packed = entry.get("fingerprint")
+    if packed is None:
+        return None
+    try:
+        now = current(part)
+    except (OSError, RuntimeError, ValueError, KeyError) as err:   # ConfigError is a ValueError
+        return f"its current fingerprint cannot be made ({err})"
+    if now is not None and now != packed:
+        return (f"packed at fingerprint {packed} (commit {entry.get('commit')}), the current code and "
+                f"settings make {now}")
+    return None
+
+
+def restore(results: Path, states: Path, force: bool = False, log=print,
+            current: Current | None = None) -> list[str]:
     """Unpack every part whose files are missing under ``results``; the parts restored.
 
     A part whose files are all there is kept; one with some files there and some
     missing, or with a file that differs from the manifest, is refused unless
-    ``force`` (the folder holds another run's state)."""
+    ``force`` (the folder holds another run's state). With ``current``, a stale
+    part (:func:`stale`) is left out, and so is every stage part after a stale bed
+    or meshes: those stages run again."""
     manifest = read_manifest(states)
     done = []
+    base_stale = False
     for part in _order(manifest["parts"]):
         entry = manifest["parts"][part]
         folder = results / part
         present = [n for n in entry["files"] if (folder / n).exists()]
         if len(present) == len(entry["files"]) and not force:
             log(f"[states] {part}: present, kept")
+            continue
+        if base_stale and part not in ORDER:
+            log(f"[states] {part}: not restored, it was run on a stale bed or meshes; it runs again")
+            continue
+        why = stale(part, entry, current) if current is not None else None
+        if why:
+            log(f"[states] {part}: stale, not restored: {why}; it runs again")
+            base_stale = base_stale or part in ORDER
             continue
         if present and not force:
             raise StateError(f"{folder} holds {len(present)} of the {len(entry['files'])} files of the "
@@ -165,8 +203,8 @@ def restore(results: Path, states: Path, force: bool = False, log=print) -> list
     return done
 
 
-def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m burrow.states", description=__doc__.split("\n\n")[0])
+def parser(prog: str = "python -m stage_states") -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
     for name in ("pack", "restore"):
         p = sub.add_parser(name)
@@ -182,10 +220,16 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
-def main(argv=None) -> int:
+def main(argv=None, current_for: Callable[[str, Path], Current] | None = None) -> int:
+    """The command line. ``current_for(scale, results)`` gives restore the current fingerprints
+    (``stage_states`` passes it); without it, restore refuses, since it could not tell a stale part."""
     a = parser().parse_args(argv)
     results = Path(a.results_root) / a.scale
     states = Path(a.states) if a.states else STATES_DIR / a.scale
+    if a.command == "restore" and current_for is None:
+        print("error: restore needs the current code's fingerprints, which the stages make: run "
+              "`python -m stage_states restore` instead", file=sys.stderr)
+        return 2
     try:
         if a.command == "pack":
             parts = a.part or [p for p in ("sample", "meshes") if (results / p).is_dir()] + sorted(
@@ -194,7 +238,7 @@ def main(argv=None) -> int:
                 e = pack(results, part, states)
                 print(f"[states] {part}: {len(e['files'])} files, {e['bytes'] / 1e6:.2f} MB -> {states / e['archive']}")
         else:
-            restore(results, states, force=a.force)
+            restore(results, states, force=a.force, current=current_for(a.scale, results))
     except StateError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

@@ -340,6 +340,12 @@ def plan(cfg: dict, stage: str, case: str, *, results: str | Path | None = None,
     return Plan(stage, case, rundir, deck_path(stage), variables, extra, kin, meta, meshes["shell"], meshes["foot"])
 
 
+def plan_fingerprint(p: Plan) -> str:
+    """The fingerprint a run of plan ``p`` records (restart/attempts.json): what a resume, and a
+    restored state (stage_states), must match."""
+    return fingerprint(p.deck, p.variables, p.extra_files)
+
+
 # --------------------------------------------------------------------------- run
 
 
@@ -370,7 +376,7 @@ def run(cfg: dict, stage: str, case: str, *, ranks: int = 1, log: str | Path | N
         (rundir / "overlap.in").write_text(
             G.overlap_variables(p.extra_files["shell.stl"].parent / f"{case}_profile.csv",
                                 p.variables["z_tip0"], float(cfg["burial"]["clearance_m"])))
-    fp = fingerprint(p.deck, p.variables, p.extra_files)
+    fp = plan_fingerprint(p)
     state_file = rundir / "restart" / "attempts.json"
     state = json.loads(state_file.read_text()) if state_file.exists() else None
     last = latest_restart(rundir, stage)

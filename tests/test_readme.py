@@ -98,7 +98,7 @@ def test_every_other_command_is_checked():
     assert len(rerun) == 1, rerun
 
 
-STATES_COMMANDS = [c for c in OTHER_COMMANDS if c.startswith("python -m burrow.states ")]
+STATES_COMMANDS = [c for c in OTHER_COMMANDS if c.startswith("python -m stage_states ")]
 
 
 def test_states_commands_parse():

@@ -238,6 +238,15 @@ def test_every_stage_writes_its_files(quick_study):
 
 @pytest.mark.engine
 @pytest.mark.skipif(not ENGINE.exists(), reason="engine not built")
+def test_a_stage_plan_makes_the_fingerprint_its_run_recorded(quick_study):
+    """stages.plan_fingerprint, from the plan alone, is what each run wrote to restart/attempts.json:
+    the check a restored state passes (stage_states)."""
+    for stage in stages.STAGES:
+        recorded = json.loads((quick_study["dir"] / stage / "restart" / "attempts.json").read_text())["fingerprint"]
+        p = stages.plan(quick_study["cfg"], stage, CASE, results=quick_study["dir"].parent)
+        assert stages.plan_fingerprint(p) == recorded, stage
+
+
 def test_dump_sums_equal_the_mesh_stress_fix(quick_study):
     """foot/shell forces of forces.csv (summed from the contact dump) equal the
     forces fix mesh/surface/stress reports (ave/time file), except at a run's
