@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 
 from burrow import liggghts
+from study.resume import attempt_wall_s
 
 COLUMNS = ("case", "stage", "particles", "timesteps", "particle_steps", "loop_s", "wall_s", "attempts",
            "mpi_ranks", "particle_steps_per_s", "us_per_grain_step", "attempt_wall_s")
@@ -53,8 +54,7 @@ def stage_row(report_path: str | Path) -> dict:
         "attempts": len(attempts), "mpi_ranks": max((r[1] for r in runs), default=1),
         "particle_steps_per_s": _per_s(psteps, secs),
         # the wall time of each attempt (an interrupted run resumed), in order
-        "attempt_wall_s": ";".join(f"{float(a.get('wall_s', a.get('interrupted_wall_s'))):.1f}" for a in attempts
-                                   if "wall_s" in a or "interrupted_wall_s" in a)})
+        "attempt_wall_s": ";".join(f"{w:.1f}" for w in map(attempt_wall_s, attempts) if w is not None)})
 
 
 def bed_row(sample_report_path: str | Path) -> dict:

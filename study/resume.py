@@ -42,6 +42,13 @@ def fingerprint(deck: Path, variables: dict, extra_files: dict) -> str:
     return h.hexdigest()
 
 
+def attempt_wall_s(attempt: dict) -> float | None:
+    """One attempt's wall time in attempts.json: ``wall_s`` when it ended by itself,
+    ``interrupted_wall_s`` when it was killed (both count in a stage's cost); None if neither."""
+    wall = attempt.get("wall_s", attempt.get("interrupted_wall_s"))
+    return None if wall is None else float(wall)
+
+
 _RESTART_RE = re.compile(r"\.(\d+)\.restart$")
 
 

@@ -37,7 +37,7 @@ from burrow.config import ConfigError
 from . import forces as F
 from . import geometry as G
 from . import smk
-from .resume import fingerprint, latest_restart
+from .resume import attempt_wall_s, fingerprint, latest_restart
 
 STAGES = smk.STAGES
 PREVIOUS = {"opening": "burial", "uplift": "opening"}
@@ -474,8 +474,7 @@ def finish(cfg: dict, p: Plan, state: dict, wall: float) -> Path:
     G.write_stl(rundir / "shell_end.stl", shell_end, "shell")
     G.write_stl(rundir / "foot_end.stl", foot_end, "foot")
     report = dict(p.meta, stage=p.stage, case=p.case, wall_s_last_attempt=wall,
-                  wall_s_total=sum(a.get("wall_s", a.get("interrupted_wall_s", 0.0))
-                                   for a in state["attempts"]),
+                  wall_s_total=sum(attempt_wall_s(a) or 0.0 for a in state["attempts"]),
                   attempts=state["attempts"], variables=p.variables,
                   sign_convention="vertical components positive upward (soil on penetrator); "
                                   "F_exp positive when the soil pushes the shell inward")
