@@ -113,6 +113,11 @@ def metrics(cfg: dict, root: Path, name: str, seed: int, engine: str, stages: tu
             m[k] = q[k]
     m["porosity_core"] = float(report["porosity_core"])
     m["surface_shift_mm"] = 1e3 * shift
+    # the bed's state when Set 1 starts: a ringing bed is another bed (shown, not tested)
+    m["bed_unbalanced_ratio"] = float(report["unbalanced_force_ratio"])
+    m["bed_kinetic_energy_J"] = float(report["kinetic_energy_J"])
+    m["bed_equilibrium_reached"] = int(bool(report["equilibrium_reached"]))
+    m["bed_equilibrium_time_s"] = float(report["equilibrium_time_s"])
     for s, r in runs.items():
         m[f"cost_{s}_ms_per_step"] = 1e3 * r["s_per_step"]
     m["wall_stages_s"] = sum(r["wall_s"] for r in runs.values())
@@ -175,6 +180,7 @@ def main(argv=None) -> int:
                   flush=True)
     table = bs.compare(results, reference=ref_name,
                        tested=lambda k: not (k.startswith("cost_") or k.startswith("wall_")
+                                             or k.startswith("bed_")
                                              or k in ("particles", "porosity_core", "surface_shift_mm")))
     bs.print_table(table)
     if a.out:
