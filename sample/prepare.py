@@ -149,13 +149,16 @@ def run_phase(name: str, deck: Path, rundir: Path, variables: dict, binary, rank
         _keep_logs(rundir)
         log(f"{name}: resuming from {path.name} (sub-phase {sub}, after {count})")
         run_vars = dict(variables, resume=1, resume_sub=sub, resume_at=count, resume_file=path.name)
+        state = path.with_suffix(".ke")   # the equilibrium's previous kinetic energy (its deck's rule)
+        if state.exists():
+            run_vars["ke_resume"] = state.read_text().strip()
     liggghts.run(deck, rundir, run_vars, binary=binary, ranks=ranks, echo=False, extra_files=extra_files)
 
 
 def finish_phase(rundir: Path, result: dict) -> dict:
     """Record the phase as complete and drop its resume points."""
     liggghts.atomic_write_text(rundir / DONE, json.dumps(result, indent=1) + "\n")
-    for f in rundir.glob("resume.*.restart"):
+    for f in [*rundir.glob("resume.*.restart"), *rundir.glob("resume.*.ke")]:
         f.unlink()
     return result
 

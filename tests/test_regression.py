@@ -9,7 +9,9 @@ Tolerances come from measurement, not from judgement:
 `tests/reference/measure_spread.py` ran the quick study at packing seeds 20261214
 (the configured one), 11 and 12 on one machine, and at 20261214 again (a CPU without
 AVX-512: the chaotic quick study made another realization of the same seed),
-13, 14 and 15 on another, and wrote `quick_spread.csv` (per quantity: the seeds' values, mean, standard
+13, 14 and 15 on another, and at 20261214 once more after the bed's equilibrium stop gained its
+kinetic-energy condition (``20261214-kestop``: the same bed one check later; the reference since,
+the earlier realizations kept as samples of the spread), and wrote `quick_spread.csv` (per quantity: the seeds' values, mean, standard
 deviation, tolerance = max(3 sd, floor), the sign where all seeds agree, and
 whether the quantity can be checked at all) and `quick_orderings.csv` (which
 case is larger, where that holds on every seed). Here:

@@ -201,8 +201,10 @@ properties:
           any damping (the paper's contacts have none) the bed rings: small collapses of the loose,
           rolling-resistance-held fabric and elastic vibration keep the ratio between 0.03 and 0.2
           (kinetic energy ~1e-5 of the bed's potential energy); the loop keeps the first state below it
-          (in the deck's estimate, whose branch-weighted mean contact force is larger than the plain
-          mean, the loop stops at 0.75 x this value).
+          whose kinetic energy is not above the previous check's (the first check's previous is the
+          damped state: a bed that starts ringing once the damping goes is not at rest). In the deck's
+          estimate, whose branch-weighted mean contact force is larger than the plain mean, the loop
+          stops at 0.75 x this value.
       settle_time_s:
         type: number
         minimum: 0

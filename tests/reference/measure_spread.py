@@ -29,6 +29,13 @@ and, per quantity, the ordering of the cases (case1 < case2 or >) where it
 holds on every seed by more than either case's own seed-to-seed standard
 deviation (``quick_orderings.csv``). The reference itself
 (``quick_summary.csv``) is the first seed's summary (the configured default).
+
+When a change of the model makes another realization of the configured seed without
+changing its physics, that realization can lead and the earlier ones stay as samples
+(the bed's equilibrium stop with its kinetic-energy condition, 24 Dec 2026)::
+
+    .venv/bin/python tests/reference/measure_spread.py --reuse \
+        --seeds 20261214-kestop 20261214 11 12 20261214-x86v3 13 14 15
 """
 from __future__ import annotations
 
