@@ -12,19 +12,12 @@ import re
 from pathlib import Path
 
 from burrow import liggghts
+from burrow.states import sha256
 
 from . import forces as F
 
 #: variables that say how a run is split into attempts, not what it computes
 _CONTROL = ("resume", "resume_file", "part", "t_stop")
-
-
-def _file_digest(p: Path) -> str:
-    h = hashlib.sha256()
-    with open(p, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def fingerprint(deck: Path, variables: dict, extra_files: dict) -> str:
@@ -38,7 +31,7 @@ def fingerprint(deck: Path, variables: dict, extra_files: dict) -> str:
                         default=str).encode())
     for name in sorted(extra_files):
         h.update(name.encode())
-        h.update(_file_digest(Path(extra_files[name])).encode())
+        h.update(sha256(Path(extra_files[name])).encode())
     return h.hexdigest()
 
 
